@@ -1,0 +1,8 @@
+//! rheo-analysis: pure functions that turn observables into material functions, plus the
+//! tables and plots that publish them. No dependency on the engine.
+
+pub mod fourier;
+pub mod harmonics;
+pub mod moduli;
+pub mod plot;
+pub mod table;

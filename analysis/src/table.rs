@@ -1,0 +1,182 @@
+//! Result tables: rows of named values, written as CSV and Parquet through polars.
+
+use polars::prelude::*;
+use std::path::Path;
+
+/// One cell of a result row.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// A number; non-finite values are stored as null, never as NaN.
+    F64(f64),
+    /// An integer count.
+    Int(i64),
+    /// Text.
+    Str(String),
+    /// A flag.
+    Bool(bool),
+}
+
+impl From<f64> for Value {
+    fn from(x: f64) -> Self {
+        Value::F64(x)
+    }
+}
+impl From<usize> for Value {
+    fn from(x: usize) -> Self {
+        Value::Int(x as i64)
+    }
+}
+impl From<bool> for Value {
+    fn from(x: bool) -> Self {
+        Value::Bool(x)
+    }
+}
+impl From<&str> for Value {
+    fn from(x: &str) -> Self {
+        Value::Str(x.to_string())
+    }
+}
+impl From<String> for Value {
+    fn from(x: String) -> Self {
+        Value::Str(x)
+    }
+}
+
+/// A row: column name → value, in column order.
+pub type Row = Vec<(String, Value)>;
+
+/// Error writing a table.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    /// Rows disagree on their columns.
+    #[error("row {row} has columns that differ from the first row")]
+    Ragged {
+        /// Index of the offending row.
+        row: usize,
+    },
+    /// polars or the file system failed.
+    #[error("writing {path}: {source}")]
+    Write {
+        /// File being written.
+        path: String,
+        /// Cause.
+        source: PolarsError,
+    },
+    /// Could not create the file.
+    #[error("creating {path}: {source}")]
+    Io {
+        /// File being written.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+}
+
+/// Build a polars DataFrame from rows that share one set of columns (types from the first
+/// non-null value of each column).
+pub fn to_dataframe(rows: &[Row]) -> Result<DataFrame, TableError> {
+    let Some(first) = rows.first() else {
+        return Ok(DataFrame::empty());
+    };
+    for (r, row) in rows.iter().enumerate() {
+        if row.len() != first.len() || row.iter().zip(first).any(|(a, b)| a.0 != b.0) {
+            return Err(TableError::Ragged { row: r });
+        }
+    }
+    let mut columns = Vec::with_capacity(first.len());
+    for (c, (name, _)) in first.iter().enumerate() {
+        let cells: Vec<&Value> = rows.iter().map(|r| &r[c].1).collect();
+        let name: PlSmallStr = name.as_str().into();
+        let column = match cells.iter().find(|v| !matches!(v, Value::F64(x) if !x.is_finite())) {
+            Some(Value::Int(_)) => Column::new(
+                name,
+                cells.iter().map(|v| if let Value::Int(i) = v { Some(*i) } else { None }).collect::<Vec<_>>(),
+            ),
+            Some(Value::Str(_)) => Column::new(
+                name,
+                cells
+                    .iter()
+                    .map(|v| if let Value::Str(s) = v { Some(s.clone()) } else { None })
+                    .collect::<Vec<_>>(),
+            ),
+            Some(Value::Bool(_)) => Column::new(
+                name,
+                cells.iter().map(|v| if let Value::Bool(b) = v { Some(*b) } else { None }).collect::<Vec<_>>(),
+            ),
+            _ => Column::new(
+                name,
+                cells
+                    .iter()
+                    .map(|v| match v {
+                        Value::F64(x) if x.is_finite() => Some(*x),
+                        Value::Int(i) => Some(*i as f64),
+                        _ => None,
+                    })
+                    .collect::<Vec<_>>(),
+            ),
+        };
+        columns.push(column);
+    }
+    DataFrame::new(rows.len(), columns).map_err(|source| TableError::Write {
+        path: "<memory>".into(),
+        source,
+    })
+}
+
+/// Write `rows` to `<stem>.csv` and `<stem>.parquet`.
+pub fn write_csv_and_parquet(rows: &[Row], stem: &Path) -> Result<DataFrame, TableError> {
+    let mut df = to_dataframe(rows)?;
+    let csv = stem.with_extension("csv");
+    let pq = stem.with_extension("parquet");
+    let open = |p: &Path| {
+        std::fs::File::create(p).map_err(|source| TableError::Io {
+            path: p.display().to_string(),
+            source,
+        })
+    };
+    CsvWriter::new(open(&csv)?)
+        .finish(&mut df)
+        .map_err(|source| TableError::Write {
+            path: csv.display().to_string(),
+            source,
+        })?;
+    ParquetWriter::new(open(&pq)?)
+        .finish(&mut df)
+        .map_err(|source| TableError::Write {
+            path: pq.display().to_string(),
+            source,
+        })?;
+    Ok(df)
+}
+
+/// Write two numeric columns as CSV with a header (time series; plain I/O, no polars needed).
+pub fn write_series(path: &Path, names: [&str; 2], a: &[f64], b: &[f64]) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(f, "{},{}", names[0], names[1])?;
+    for (x, y) in a.iter().zip(b) {
+        writeln!(f, "{x:.12e},{y:.12e}")?;
+    }
+    f.flush()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_numbers_become_nulls_not_nan() {
+        let rows: Vec<Row> = vec![
+            vec![("a".into(), 1.0.into()), ("s".into(), "ok".into())],
+            vec![("a".into(), f64::NAN.into()), ("s".into(), "failed".into())],
+        ];
+        let df = to_dataframe(&rows).unwrap();
+        assert_eq!(df.column("a").unwrap().null_count(), 1);
+    }
+
+    #[test]
+    fn ragged_rows_are_refused() {
+        let rows: Vec<Row> = vec![vec![("a".into(), 1.0.into())], vec![("b".into(), 1.0.into())]];
+        assert!(matches!(to_dataframe(&rows), Err(TableError::Ragged { row: 1 })));
+    }
+}

@@ -1,0 +1,508 @@
+//! The ISPH projection step (physics.md, "ISPH step"): predictor, PPE, projection, advection,
+//! shifting. Which force terms run is decided only by the list the scene hands in.
+
+use super::domain::{PeriodicBox, Vect};
+use super::kernel::WendlandC4;
+use super::linear_solve::{self, SolveStats};
+use super::neighbours::{build_pairs, Pairs};
+use super::operators;
+use super::settings::{SolverSettings, ViscousIntegration};
+use super::shifting::shift_vectors;
+use super::sparse::{Pattern, SymOp};
+use super::timestep::TimestepLimits;
+use crate::physics::{ForceContext, ForceModel};
+use nalgebra::SMatrix;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Material constants of a Newtonian fluid.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Fluid {
+    /// Rest density ρ0 (mass/length^d).
+    pub density: f64,
+    /// Dynamic viscosity μ (pressure·time).
+    pub viscosity: f64,
+}
+
+/// Wall time spent in each part of the step (seconds, accumulated).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Timers {
+    /// Cell list and pair geometry.
+    pub neighbours: f64,
+    /// Laplacian renormalisation, matrix values, PPE right-hand side.
+    pub ppe_assembly: f64,
+    /// PPE preconditioner build and CG iterations.
+    pub ppe_solve: f64,
+    /// Everything else (forces, viscous predictor, projection, shifting, advection).
+    pub rest: f64,
+}
+
+impl Timers {
+    /// Sum of all parts (seconds).
+    pub fn total(&self) -> f64 {
+        self.neighbours + self.ppe_assembly + self.ppe_solve + self.rest
+    }
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepReport {
+    /// Step size (time).
+    pub dt: f64,
+    /// PPE CG iterations.
+    pub ppe_iterations: usize,
+    /// Viscous CG iterations (implicit viscosity).
+    pub viscous_iterations: usize,
+    /// Largest speed after the step (length/time).
+    pub u_max: f64,
+    /// Largest particle displacement in the step (length).
+    pub max_displacement: f64,
+}
+
+/// Why a run was stopped.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum Breakdown {
+    /// NaN or infinity in a field.
+    #[error("non-finite {field} at step {step} (t = {t:.6e})")]
+    NonFinite {
+        /// Which field.
+        field: &'static str,
+        /// Step index.
+        step: usize,
+        /// Time.
+        t: f64,
+    },
+    /// A particle moved further than the smoothing length in one step.
+    #[error("runaway motion at step {step} (t = {t:.6e}): a particle moved {displacement:.3e} in one step, more than h = {h:.3e}; the time step {dt:.3e} is too large for the flow")]
+    Runaway {
+        /// Step index.
+        step: usize,
+        /// Time.
+        t: f64,
+        /// Largest displacement (length).
+        displacement: f64,
+        /// Smoothing length (length).
+        h: f64,
+        /// Step size (time).
+        dt: f64,
+    },
+    /// A linear solve failed.
+    #[error("{which} solve failed at step {step} (t = {t:.6e}): {reason}")]
+    SolveFailed {
+        /// "PPE" or "viscous".
+        which: &'static str,
+        /// Step index.
+        step: usize,
+        /// Time.
+        t: f64,
+        /// The solver's reason.
+        reason: String,
+    },
+}
+
+/// A particle system advanced by ISPH in a periodic box.
+#[derive(Debug)]
+pub struct Simulation<const D: usize> {
+    /// The periodic box.
+    pub domain: PeriodicBox<D>,
+    /// Kernel (carries h).
+    pub kernel: WendlandC4<D>,
+    /// Initial particle spacing L0 (length).
+    pub l0: f64,
+    /// Particle volume V = m/ρ0 (length^d).
+    pub volume: f64,
+    /// The fluid.
+    pub fluid: Fluid,
+    /// Numerical settings.
+    pub settings: SolverSettings,
+    /// Explicit force terms of the predictor (chosen by the scene).
+    pub forces: Vec<Box<dyn ForceModel<D>>>,
+    /// Positions (length).
+    pub pos: Vec<Vect<D>>,
+    /// Velocities (length/time).
+    pub vel: Vec<Vect<D>>,
+    /// Pressure (pressure units), mean zero.
+    pub pressure: Vec<f64>,
+    /// Time (time).
+    pub t: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Time spent per part of the step.
+    pub timers: Timers,
+    /// Sum of PPE iterations over all steps.
+    pub ppe_iterations_total: usize,
+    /// Largest force-model acceleration of the last step (length/time²).
+    pub last_accel_max: f64,
+    work: Work<D>,
+}
+
+#[derive(Debug, Default)]
+struct Work<const D: usize> {
+    pairs: Pairs<D>,
+    pattern: Pattern,
+    corr: Vec<f64>,
+    neg_lap: Vec<f64>,
+    sys: Vec<f64>,
+    acc: Vec<Vect<D>>,
+    ustar: Vec<Vect<D>>,
+    div: Vec<f64>,
+    rhs: Vec<f64>,
+    x: Vec<f64>,
+    col: Vec<f64>,
+    grad_p: Vec<Vect<D>>,
+    shift: Vec<Vect<D>>,
+    grad_u: Vec<SMatrix<f64, D, D>>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// A fluid at rest at `pos` with spacing `l0`, smoothing length `h` (length).
+    pub fn new(
+        domain: PeriodicBox<D>,
+        pos: Vec<Vect<D>>,
+        l0: f64,
+        h: f64,
+        fluid: Fluid,
+        settings: SolverSettings,
+        forces: Vec<Box<dyn ForceModel<D>>>,
+    ) -> Self {
+        let n = pos.len();
+        let pos: Vec<Vect<D>> = pos.iter().map(|r| domain.wrap(r)).collect();
+        Self {
+            domain,
+            kernel: WendlandC4::new(h),
+            l0,
+            volume: domain.volume() / n as f64,
+            fluid,
+            settings,
+            forces,
+            vel: vec![Vect::<D>::zeros(); n],
+            pressure: vec![0.0; n],
+            pos,
+            t: 0.0,
+            steps: 0,
+            timers: Timers::default(),
+            ppe_iterations_total: 0,
+            last_accel_max: 0.0,
+            work: Work::default(),
+        }
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True for an empty system.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Largest speed (length/time).
+    pub fn u_max(&self) -> f64 {
+        self.vel.par_iter().map(|u| u.norm()).reduce(|| 0.0, f64::max)
+    }
+
+    /// Kinetic energy per unit mass summed over particles, Σ ½|u|² V ρ0 (energy).
+    pub fn kinetic_energy(&self) -> f64 {
+        0.5 * self.fluid.density * self.volume * self.vel.par_iter().map(|u| u.norm_squared()).sum::<f64>()
+    }
+
+    /// Time-step limits now; `u_floor` (length/time) stands in for u_max before the flow starts.
+    pub fn limits(&self, u_floor: f64) -> TimestepLimits {
+        let a_bound = self
+            .forces
+            .iter()
+            .map(|f| f.acceleration_bound(self.fluid.density))
+            .fold(self.last_accel_max, f64::max);
+        TimestepLimits::new(
+            &self.settings,
+            self.l0,
+            self.kernel.h,
+            self.u_max().max(u_floor),
+            self.fluid.viscosity / self.fluid.density,
+            a_bound,
+        )
+    }
+
+    /// Neighbour pairs of the last step (empty before the first).
+    pub fn pairs(&self) -> &Pairs<D> {
+        &self.work.pairs
+    }
+
+    /// Rebuild the pair list at the current positions (done by `step`; public for diagnostics).
+    pub fn update_pairs(&mut self) {
+        let eta2 = self.settings.eta2_over_h2 * self.kernel.h * self.kernel.h;
+        build_pairs(&self.domain, &self.kernel, eta2, &self.pos, &mut self.work.pairs);
+        self.work.pattern = Pattern::from_pairs(&self.work.pairs);
+    }
+
+    /// Advance by `dt` (time).
+    pub fn step(&mut self, dt: f64) -> Result<StepReport, Breakdown> {
+        let n = self.len();
+        let clock = Instant::now();
+        self.update_pairs();
+        let t_nb = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let w = &mut self.work;
+        w.corr.resize(n, 1.0);
+        if self.settings.laplacian_correction {
+            operators::laplacian_correction(&w.pairs, self.volume, &mut w.corr);
+        }
+        let corr = self.settings.laplacian_correction.then_some(w.corr.as_slice());
+        operators::neg_laplacian_values(&w.pairs, &w.pattern, self.volume, corr, &mut w.neg_lap);
+        let mut t_asm = clock.elapsed().as_secs_f64();
+
+        // Explicit forces at the mid-step time: second order for time-dependent forcing.
+        w.acc.clear();
+        w.acc.resize(n, Vect::<D>::zeros());
+        let ctx = ForceContext {
+            pos: &self.pos,
+            vel: &self.vel,
+            pairs: &w.pairs,
+            volume: self.volume,
+            density: self.fluid.density,
+            t: self.t + 0.5 * dt,
+        };
+        for f in &self.forces {
+            f.add_acceleration(&ctx, &mut w.acc);
+        }
+        self.last_accel_max = w.acc.par_iter().map(|a| a.norm()).reduce(|| 0.0, f64::max);
+
+        let viscous_iterations = self.predict(dt)?;
+
+        let clock = Instant::now();
+        let w = &mut self.work;
+        w.div.resize(n, 0.0);
+        operators::divergence(&w.pairs, self.volume, &w.ustar, &mut w.div);
+        // −∇²p = −ρ ∇·u*/Δt; the periodic operator annihilates constants, so the right-hand side
+        // is made mean-free and particle 0 is pinned to make the matrix definite.
+        let scale = -self.fluid.density / dt;
+        w.rhs.clear();
+        w.rhs.extend(w.div.iter().map(|d| d * scale));
+        let mean = w.rhs.iter().sum::<f64>() / n as f64;
+        w.rhs.iter_mut().for_each(|b| *b -= mean);
+        w.rhs[0] = 0.0;
+        w.sys.clone_from(&w.neg_lap);
+        pin_first(&w.pattern, &mut w.sys);
+        let p0 = self.pressure[0];
+        w.x.clear();
+        w.x.extend(self.pressure.iter().map(|p| p - p0));
+        t_asm += clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let stats = linear_solve::solve(
+            &w.pattern,
+            &w.sys,
+            self.settings.preconditioner,
+            &w.rhs,
+            &mut w.x,
+            1,
+            self.settings.ppe_tolerance,
+            self.settings.ppe_max_iterations,
+        )
+        .map_err(|e| Breakdown::SolveFailed {
+            which: "PPE",
+            step: self.steps,
+            t: self.t,
+            reason: e.reason,
+        })?;
+        let t_solve = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let mean = w.x.iter().sum::<f64>() / n as f64;
+        self.pressure.iter_mut().zip(&w.x).for_each(|(p, x)| *p = x - mean);
+        w.grad_p.resize(n, Vect::<D>::zeros());
+        operators::pressure_gradient(
+            &w.pairs,
+            self.volume,
+            self.fluid.density,
+            self.settings.pressure_gradient,
+            &self.pressure,
+            &mut w.grad_p,
+        );
+        // u^{n+1} = u* − Δt ∇p/ρ, kept in ustar.
+        w.ustar.par_iter_mut().zip(&w.grad_p).for_each(|(u, g)| *u -= g * dt);
+
+        w.shift.clear();
+        w.shift.resize(n, Vect::<D>::zeros());
+        if self.settings.shifting.enabled {
+            let w_l0 = self.kernel.w(self.l0);
+            shift_vectors(
+                &w.pairs,
+                self.volume,
+                self.kernel.h,
+                w_l0,
+                dt,
+                &w.ustar,
+                &self.settings.shifting,
+                &mut w.shift,
+            );
+            w.grad_u.resize(n, SMatrix::zeros());
+            operators::velocity_gradient(&w.pairs, self.volume, &w.ustar, &mut w.grad_u);
+            // First-order Taylor correction of the velocity carried to the shifted position.
+            w.ustar
+                .par_iter_mut()
+                .zip(&w.grad_u)
+                .zip(&w.shift)
+                .for_each(|((u, g), s)| *u += g * s);
+        }
+        let domain = self.domain;
+        let max_disp = self
+            .pos
+            .par_iter_mut()
+            .zip(&self.vel)
+            .zip(&w.ustar)
+            .zip(&w.shift)
+            .map(|(((r, u0), u1), s)| {
+                let d = (u0 + u1) * (0.5 * dt) + s;
+                *r = domain.wrap(&(*r + d));
+                d.norm()
+            })
+            .reduce(|| 0.0, f64::max);
+        std::mem::swap(&mut self.vel, &mut w.ustar);
+        self.t += dt;
+        self.steps += 1;
+        self.ppe_iterations_total += stats.iterations;
+        let u_max = self.u_max();
+        let t_rest = clock.elapsed().as_secs_f64();
+
+        self.timers.neighbours += t_nb;
+        self.timers.ppe_assembly += t_asm;
+        self.timers.ppe_solve += t_solve;
+        self.timers.rest += t_rest;
+        self.check(dt, u_max, max_disp)?;
+        Ok(StepReport {
+            dt,
+            ppe_iterations: stats.iterations,
+            viscous_iterations,
+            u_max,
+            max_displacement: max_disp,
+        })
+    }
+
+    /// Predictor u* = u^n + Δt (ν∇²u + a), second order in time; returns viscous CG iterations.
+    fn predict(&mut self, dt: f64) -> Result<usize, Breakdown> {
+        let n = self.len();
+        let nu = self.fluid.viscosity / self.fluid.density;
+        let w = &mut self.work;
+        let op = SymOp {
+            pattern: &w.pattern,
+            val: &w.neg_lap,
+        };
+        w.ustar.clear();
+        if nu == 0.0 {
+            w.ustar.extend(self.vel.iter().zip(&w.acc).map(|(u, a)| u + a * dt));
+            return Ok(0);
+        }
+        // ∇²u^n per component, column-major n×D in w.rhs.
+        w.col.resize(n, 0.0);
+        w.rhs.resize(n * D, 0.0);
+        for c in 0..D {
+            w.col.iter_mut().zip(&self.vel).for_each(|(x, u)| *x = u[c]);
+            op.mul(&w.col, &mut w.rhs[c * n..(c + 1) * n]);
+        }
+        // rhs now holds −∇²u^n.
+        match self.settings.viscous_integration {
+            ViscousIntegration::Explicit => {
+                // Heun: a1 = ν∇²u^n + a, ũ = u^n + Δt a1, u* = u^n + Δt (a1 + ν∇²ũ + a)/2.
+                let mut lap_tilde = vec![0.0; n * D];
+                for c in 0..D {
+                    for i in 0..n {
+                        w.col[i] = self.vel[i][c] + dt * (-nu * w.rhs[c * n + i] + w.acc[i][c]);
+                    }
+                    op.mul(&w.col, &mut lap_tilde[c * n..(c + 1) * n]);
+                }
+                w.ustar.extend((0..n).map(|i| {
+                    let mut u = self.vel[i];
+                    for c in 0..D {
+                        let a1 = -nu * w.rhs[c * n + i] + w.acc[i][c];
+                        let a2 = -nu * lap_tilde[c * n + i] + w.acc[i][c];
+                        u[c] += 0.5 * dt * (a1 + a2);
+                    }
+                    u
+                }));
+                Ok(0)
+            }
+            ViscousIntegration::Implicit => {
+                // Crank–Nicolson: (I − Δt/2 ν∇²) u* = u^n + Δt/2 ν∇²u^n + Δt a.
+                let theta = 0.5 * dt * nu;
+                w.x.resize(n * D, 0.0);
+                for c in 0..D {
+                    for i in 0..n {
+                        let k = c * n + i;
+                        let lap = -w.rhs[k];
+                        let a = w.acc[i][c];
+                        let u = self.vel[i][c];
+                        w.x[k] = u + dt * (nu * lap + a);
+                        w.rhs[k] = u + theta * lap + dt * a;
+                    }
+                }
+                w.sys.clear();
+                w.sys.extend(w.neg_lap.iter().map(|v| theta * v));
+                for &d in &w.pattern.diag {
+                    w.sys[d] += 1.0;
+                }
+                let SolveStats { iterations, .. } = linear_solve::solve(
+                    &w.pattern,
+                    &w.sys,
+                    super::linear_solve::Preconditioner::Jacobi,
+                    &w.rhs,
+                    &mut w.x,
+                    D,
+                    self.settings.ppe_tolerance,
+                    self.settings.ppe_max_iterations,
+                )
+                .map_err(|e| Breakdown::SolveFailed {
+                    which: "viscous",
+                    step: self.steps,
+                    t: self.t,
+                    reason: e.reason,
+                })?;
+                w.ustar.extend((0..n).map(|i| Vect::<D>::from_fn(|c, _| w.x[c * n + i])));
+                Ok(iterations)
+            }
+        }
+    }
+
+    fn check(&self, dt: f64, u_max: f64, max_disp: f64) -> Result<(), Breakdown> {
+        let bad = |field| Breakdown::NonFinite {
+            field,
+            step: self.steps,
+            t: self.t,
+        };
+        if !u_max.is_finite() {
+            return Err(bad("velocity"));
+        }
+        if !max_disp.is_finite() {
+            return Err(bad("position"));
+        }
+        if self.pressure.iter().any(|p| !p.is_finite()) {
+            return Err(bad("pressure"));
+        }
+        if max_disp > self.kernel.h {
+            return Err(Breakdown::Runaway {
+                step: self.steps,
+                t: self.t,
+                displacement: max_disp,
+                h: self.kernel.h,
+                dt,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Replace row and column 0 by the identity (p_0 = 0), keeping the matrix symmetric.
+fn pin_first(pattern: &Pattern, val: &mut [f64]) {
+    for k in pattern.col_ptr[0]..pattern.col_ptr[1] {
+        let r = pattern.row_idx[k];
+        if r != 0 {
+            val[k] = 0.0;
+            // Rows are sorted, so row 0 is the first entry of column r.
+            val[pattern.col_ptr[r]] = 0.0;
+        }
+    }
+    val[pattern.diag[0]] = 1.0;
+}

@@ -1,0 +1,113 @@
+//! Discrete SPH operators over the pair list (physics.md, "Discrete operators").
+//! All assume equal particle volumes V = m/ρ0, as the lattice scenes have.
+
+use super::domain::Vect;
+use super::neighbours::Pairs;
+use super::settings::GradientForm;
+use super::sparse::Pattern;
+use nalgebra::SMatrix;
+use rayon::prelude::*;
+
+/// Shepard sum S_i = Σ_j V W_ij including the particle itself (dimensionless); `w0` = W(0).
+pub fn shepard<const D: usize>(pairs: &Pairs<D>, volume: f64, w0: f64, out: &mut [f64]) {
+    out.par_iter_mut().enumerate().for_each(|(i, s)| {
+        *s = volume * (w0 + pairs.w[pairs.range(i)].iter().sum::<f64>());
+    });
+}
+
+/// Second-moment renormalisation c_i = −d / Σ_j V r_ij² F_ij of the Laplacian (1 on a continuum).
+pub fn laplacian_correction<const D: usize>(pairs: &Pairs<D>, volume: f64, out: &mut [f64]) {
+    out.par_iter_mut().enumerate().for_each(|(i, c)| {
+        let r = pairs.range(i);
+        let m: f64 = pairs.rij[r.clone()]
+            .iter()
+            .zip(&pairs.lap[r])
+            .map(|(d, f)| d.norm_squared() * f)
+            .sum();
+        *c = if m < 0.0 { -(D as f64) / (volume * m) } else { 1.0 };
+    });
+}
+
+/// Values of −∇² on `pattern` (positive diagonal): off-diagonal 2V c̄_ij F_ij, c̄_ij = (c_i + c_j)/2.
+/// The symmetric mean keeps the matrix symmetric and the viscous force momentum-conserving.
+pub fn neg_laplacian_values<const D: usize>(
+    pairs: &Pairs<D>,
+    pattern: &Pattern,
+    volume: f64,
+    corr: Option<&[f64]>,
+    val: &mut Vec<f64>,
+) {
+    val.resize(pattern.row_idx.len(), 0.0);
+    // Each column i is written only from particle i's own pairs: split by columns.
+    let mut cols: Vec<&mut [f64]> = Vec::with_capacity(pattern.n());
+    let mut rest: &mut [f64] = val.as_mut_slice();
+    for w in pattern.col_ptr.windows(2) {
+        let (head, tail) = rest.split_at_mut(w[1] - w[0]);
+        cols.push(head);
+        rest = tail;
+    }
+    cols.into_par_iter().enumerate().for_each(|(i, col)| {
+        let base = pattern.col_ptr[i];
+        let mut diag = 0.0;
+        for a in pairs.range(i) {
+            let j = pairs.j[a] as usize;
+            let c = corr.map_or(1.0, |c| 0.5 * (c[i] + c[j]));
+            let v = 2.0 * volume * c * pairs.lap[a];
+            col[pattern.pair_entry[a] - base] = v;
+            diag -= v;
+        }
+        col[pattern.diag[i] - base] = diag;
+    });
+}
+
+/// Velocity divergence (∇·u)_i = Σ_j V (u_j − u_i)·∇_i W_ij (1/time).
+pub fn divergence<const D: usize>(pairs: &Pairs<D>, volume: f64, u: &[Vect<D>], out: &mut [f64]) {
+    out.par_iter_mut().enumerate().for_each(|(i, d)| {
+        let mut s = 0.0;
+        for a in pairs.range(i) {
+            s += (u[pairs.j[a] as usize] - u[i]).dot(&pairs.grad[a]);
+        }
+        *d = volume * s;
+    });
+}
+
+/// Pressure gradient over density (∇p/ρ)_i (length/time²) in the chosen form, for uniform ρ0.
+pub fn pressure_gradient<const D: usize>(
+    pairs: &Pairs<D>,
+    volume: f64,
+    density: f64,
+    form: GradientForm,
+    p: &[f64],
+    out: &mut [Vect<D>],
+) {
+    // With m_j = ρ0 V and ρ_i = ρ0, both symmetric forms reduce to (V/ρ0) Σ (p_i + p_j) ∇W.
+    let scale = volume / density;
+    out.par_iter_mut().enumerate().for_each(|(i, g)| {
+        let mut s = Vect::<D>::zeros();
+        for a in pairs.range(i) {
+            let pj = p[pairs.j[a] as usize];
+            let f = match form {
+                GradientForm::Symmetric | GradientForm::SymmetricProduct => p[i] + pj,
+                GradientForm::Difference => pj - p[i],
+            };
+            s += pairs.grad[a] * f;
+        }
+        *g = s * scale;
+    });
+}
+
+/// Velocity gradient (∇u)_i with entries ∂u_a/∂x_b (1/time), difference form (exact for constants).
+pub fn velocity_gradient<const D: usize>(
+    pairs: &Pairs<D>,
+    volume: f64,
+    u: &[Vect<D>],
+    out: &mut [SMatrix<f64, D, D>],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, g)| {
+        let mut s = SMatrix::<f64, D, D>::zeros();
+        for a in pairs.range(i) {
+            s += (u[pairs.j[a] as usize] - u[i]) * pairs.grad[a].transpose();
+        }
+        *g = s * volume;
+    });
+}

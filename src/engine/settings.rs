@@ -1,0 +1,97 @@
+//! Numerical settings of the ISPH step, as read from the `solver` block of an experiment file.
+
+use super::linear_solve::Preconditioner;
+use serde::{Deserialize, Serialize};
+
+/// Discrete form of the pressure gradient (physics.md, "Discrete operators").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientForm {
+    /// Σ m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W: antisymmetric, conserves momentum.
+    Symmetric,
+    /// Σ m_j (p_i + p_j)/(ρ_i ρ_j) ∇W: antisymmetric, conserves momentum.
+    SymmetricProduct,
+    /// Σ m_j (p_j − p_i)/(ρ_i ρ_j) ∇W: exact for a constant pressure, not conservative.
+    Difference,
+}
+
+/// How the viscous term is advanced in the predictor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousIntegration {
+    /// Crank–Nicolson (second order, no viscous time-step limit; one CG solve per step).
+    Implicit,
+    /// Heun (second order, explicit; obeys the viscous limit).
+    Explicit,
+}
+
+/// Fickian particle shifting (Lind et al. 2012).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Shifting {
+    /// Whether to shift at all.
+    pub enabled: bool,
+    /// A in D = A h |u| Δt (dimensionless; 1–6 in the literature).
+    pub coefficient: f64,
+    /// Cap on the shift per step, as a fraction of h.
+    pub max_fraction_of_h: f64,
+}
+
+impl Default for Shifting {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            coefficient: 2.0,
+            max_fraction_of_h: 0.1,
+        }
+    }
+}
+
+/// Settings of the ISPH step (all dimensionless unless stated).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    /// Relative residual at which the PPE solve stops.
+    pub ppe_tolerance: f64,
+    /// Iteration cap of the PPE solve.
+    pub ppe_max_iterations: usize,
+    /// Preconditioner of the PPE (and viscous) solves.
+    pub preconditioner: Preconditioner,
+    /// Pressure-gradient form.
+    pub pressure_gradient: GradientForm,
+    /// Renormalise the Laplacian by its discrete second moment (removes the lattice bias).
+    pub laplacian_correction: bool,
+    /// η² / h² in the Laplacian denominators.
+    pub eta2_over_h2: f64,
+    /// Viscous time integration.
+    pub viscous_integration: ViscousIntegration,
+    /// Particle shifting.
+    pub shifting: Shifting,
+    /// Δt_CFL = cfl · L0 / u_max.
+    pub cfl: f64,
+    /// Δt_visc = viscous_factor · L0² / ν (explicit viscosity only).
+    pub viscous_factor: f64,
+    /// Δt_body = body_factor · sqrt(h / |a|_max).
+    pub body_factor: f64,
+    /// Fixed time step (time units) overriding the limits (for stability studies); null = adaptive.
+    pub dt: Option<f64>,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            ppe_tolerance: 1e-8,
+            ppe_max_iterations: 2000,
+            preconditioner: Preconditioner::Ic0,
+            pressure_gradient: GradientForm::Symmetric,
+            laplacian_correction: true,
+            eta2_over_h2: 0.01,
+            viscous_integration: ViscousIntegration::Implicit,
+            shifting: Shifting::default(),
+            cfl: 0.05,
+            viscous_factor: 0.125,
+            body_factor: 0.25,
+            dt: None,
+        }
+    }
+}

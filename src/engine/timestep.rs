@@ -1,0 +1,34 @@
+//! Time-step limits (physics.md, "Time step").
+
+use super::settings::{SolverSettings, ViscousIntegration};
+use serde::Serialize;
+
+/// The limits that applied at one moment (time units); `f64::INFINITY` where a limit does not apply.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct TimestepLimits {
+    /// CFL: cfl · L0 / u_max.
+    pub cfl: f64,
+    /// Viscous: factor · L0² / ν (explicit viscosity only).
+    pub viscous: f64,
+    /// Body force: factor · sqrt(h / |a|_max).
+    pub body: f64,
+}
+
+impl TimestepLimits {
+    /// Limits for spacing `l0`, smoothing length `h` (length), speed `u_max` (length/time),
+    /// kinematic viscosity `nu` (length²/time) and acceleration `a_max` (length/time²).
+    pub fn new(s: &SolverSettings, l0: f64, h: f64, u_max: f64, nu: f64, a_max: f64) -> Self {
+        let cfl = if u_max > 0.0 { s.cfl * l0 / u_max } else { f64::INFINITY };
+        let viscous = match s.viscous_integration {
+            ViscousIntegration::Explicit if nu > 0.0 => s.viscous_factor * l0 * l0 / nu,
+            _ => f64::INFINITY,
+        };
+        let body = if a_max > 0.0 { s.body_factor * (h / a_max).sqrt() } else { f64::INFINITY };
+        Self { cfl, viscous, body }
+    }
+
+    /// The smallest limit (time).
+    pub fn min(&self) -> f64 {
+        self.cfl.min(self.viscous).min(self.body)
+    }
+}

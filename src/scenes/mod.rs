@@ -1,0 +1,4 @@
+//! Initial conditions.
+
+pub mod lattice;
+pub mod taylor_green;
