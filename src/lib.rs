@@ -1,5 +1,8 @@
 //! rheo: a numerical rheometer built on incompressible SPH.
 
+pub mod cli;
+pub mod config;
 pub mod engine;
 pub mod physics;
+pub mod protocols;
 pub mod scenes;

@@ -1,1 +1,61 @@
-fn main(){}
+//! `rheo`: run rheometry experiments on ISPH fluids.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "rheo", version, about = "A numerical rheometer: ISPH fluids through SAOS and droplet protocols")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a SAOS frequency sweep from an experiment file.
+    Sweep {
+        /// Experiment file (JSON).
+        file: PathBuf,
+        /// Output folder (default: the file's output.folder, else reports/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Exit with code 1 when a self-check against theory fails.
+        #[arg(long)]
+        check: bool,
+        /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Benchmark the ISPH step of the 2D SAOS box: µs per particle-step, split by part.
+    Bench {
+        /// Particle counts to run (per box, square lattices).
+        #[arg(long, value_delimiter = ',', default_values_t = vec![2500usize, 10000, 40000])]
+        particles: Vec<usize>,
+        /// Thread counts to run.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 2])]
+        threads: Vec<usize>,
+        /// Steps timed per case (after warm-up).
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Sweep { file, out, check, quiet } => rheo::cli::sweep::run(&file, out.as_deref(), quiet).map(|o| {
+            rheo::cli::sweep::print(&file.display().to_string(), &o);
+            !check || o.rows.iter().all(|r| r.pass)
+        }),
+        Command::Bench { particles, threads, steps } => rheo::cli::bench::run(&particles, &threads, steps).map(|_| true),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

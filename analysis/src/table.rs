@@ -180,3 +180,30 @@ mod tests {
         assert!(matches!(to_dataframe(&rows), Err(TableError::Ragged { row: 1 })));
     }
 }
+
+#[cfg(test)]
+mod write_tests {
+    use super::*;
+
+    #[test]
+    fn csv_and_parquet_hold_every_row() {
+        let dir = std::env::temp_dir().join(format!("rheo-table-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rows: Vec<Row> = (0..3)
+            .map(|k| {
+                vec![
+                    ("omega".to_string(), Value::F64(k as f64)),
+                    ("status".to_string(), Value::from("ok")),
+                    ("steps".to_string(), Value::from(k as usize)),
+                    ("steady".to_string(), Value::from(true)),
+                    ("diagnostic".to_string(), Value::from("")),
+                ]
+            })
+            .collect();
+        write_csv_and_parquet(&rows, &dir.join("t")).unwrap();
+        let csv = std::fs::read_to_string(dir.join("t.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 4, "{csv}");
+        assert!(std::fs::metadata(dir.join("t.parquet")).unwrap().len() > 0);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

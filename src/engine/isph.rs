@@ -87,6 +87,18 @@ pub enum Breakdown {
         /// Step size (time).
         dt: f64,
     },
+    /// The flow sped up far beyond what the forcing can sustain.
+    #[error("runaway velocity at step {step} (t = {t:.6e}): max |u| = {u_max:.3e} exceeds the limit {limit:.3e} set from the forcing scale")]
+    RunawaySpeed {
+        /// Step index.
+        step: usize,
+        /// Time.
+        t: f64,
+        /// Largest speed (length/time).
+        u_max: f64,
+        /// The limit (length/time).
+        limit: f64,
+    },
     /// A linear solve failed.
     #[error("{which} solve failed at step {step} (t = {t:.6e}): {reason}")]
     SolveFailed {
@@ -134,6 +146,8 @@ pub struct Simulation<const D: usize> {
     pub ppe_iterations_total: usize,
     /// Largest force-model acceleration of the last step (length/time²).
     pub last_accel_max: f64,
+    /// Speed above which the run is declared runaway (length/time); set by the protocol.
+    pub speed_limit: f64,
     work: Work<D>,
 }
 
@@ -184,6 +198,7 @@ impl<const D: usize> Simulation<D> {
             timers: Timers::default(),
             ppe_iterations_total: 0,
             last_accel_max: 0.0,
+            speed_limit: f64::INFINITY,
             work: Work::default(),
         }
     }
@@ -480,6 +495,14 @@ impl<const D: usize> Simulation<D> {
         }
         if self.pressure.iter().any(|p| !p.is_finite()) {
             return Err(bad("pressure"));
+        }
+        if u_max > self.speed_limit {
+            return Err(Breakdown::RunawaySpeed {
+                step: self.steps,
+                t: self.t,
+                u_max,
+                limit: self.speed_limit,
+            });
         }
         if max_disp > self.kernel.h {
             return Err(Breakdown::Runaway {

@@ -1,0 +1,4 @@
+//! The command-line front end: each subcommand is one file.
+
+pub mod bench;
+pub mod sweep;

@@ -1,0 +1,3 @@
+//! Protocols: drive the engine the way an instrument would and return plain data.
+
+pub mod saos;
