@@ -4,6 +4,7 @@
 use super::domain::{PeriodicBox, Vect};
 use super::kernel::WendlandC4;
 use super::linear_solve::{self, SolveStats};
+use super::ppe;
 use super::neighbours::{build_pairs, Pairs};
 use super::operators;
 use super::settings::{SolverSettings, ViscousIntegration};
@@ -291,31 +292,21 @@ impl<const D: usize> Simulation<D> {
         let w = &mut self.work;
         w.div.resize(n, 0.0);
         operators::divergence(&w.pairs, self.volume, &w.ustar, &mut w.div);
-        // −∇²p = −ρ ∇·u*/Δt; the periodic operator annihilates constants, so the right-hand side
-        // is made mean-free and particle 0 is pinned to make the matrix definite.
+        // −∇²p = −ρ ∇·u*/Δt.
         let scale = -self.fluid.density / dt;
         w.rhs.clear();
         w.rhs.extend(w.div.iter().map(|d| d * scale));
-        let mean = w.rhs.iter().sum::<f64>() / n as f64;
-        w.rhs.iter_mut().for_each(|b| *b -= mean);
-        w.rhs[0] = 0.0;
-        w.sys.clone_from(&w.neg_lap);
-        pin_first(&w.pattern, &mut w.sys);
-        let p0 = self.pressure[0];
-        w.x.clear();
-        w.x.extend(self.pressure.iter().map(|p| p - p0));
         t_asm += clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
-        let stats = linear_solve::solve(
+        let stats = ppe::solve_periodic(
             &w.pattern,
-            &w.sys,
-            self.settings.preconditioner,
-            &w.rhs,
+            &w.neg_lap,
+            &mut w.rhs,
+            &mut self.pressure,
+            &mut w.sys,
             &mut w.x,
-            1,
-            self.settings.ppe_tolerance,
-            self.settings.ppe_max_iterations,
+            &self.settings,
         )
         .map_err(|e| Breakdown::SolveFailed {
             which: "PPE",
@@ -326,8 +317,6 @@ impl<const D: usize> Simulation<D> {
         let t_solve = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
-        let mean = w.x.iter().sum::<f64>() / n as f64;
-        self.pressure.iter_mut().zip(&w.x).for_each(|(p, x)| *p = x - mean);
         w.grad_p.resize(n, Vect::<D>::zeros());
         operators::pressure_gradient(
             &w.pairs,
@@ -515,17 +504,4 @@ impl<const D: usize> Simulation<D> {
         }
         Ok(())
     }
-}
-
-/// Replace row and column 0 by the identity (p_0 = 0), keeping the matrix symmetric.
-fn pin_first(pattern: &Pattern, val: &mut [f64]) {
-    for k in pattern.col_ptr[0]..pattern.col_ptr[1] {
-        let r = pattern.row_idx[k];
-        if r != 0 {
-            val[k] = 0.0;
-            // Rows are sorted, so row 0 is the first entry of column r.
-            val[pattern.col_ptr[r]] = 0.0;
-        }
-    }
-    val[pattern.diag[0]] = 1.0;
 }

@@ -6,6 +6,7 @@ pub mod kernel;
 pub mod linear_solve;
 pub mod neighbours;
 pub mod operators;
+pub mod ppe;
 pub mod settings;
 pub mod shifting;
 pub mod sparse;

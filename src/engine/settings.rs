@@ -83,7 +83,7 @@ impl Default for SolverSettings {
             ppe_tolerance: 1e-8,
             ppe_max_iterations: 2000,
             preconditioner: Preconditioner::Ic0,
-            pressure_gradient: GradientForm::Symmetric,
+            pressure_gradient: GradientForm::Difference,
             laplacian_correction: true,
             eta2_over_h2: 0.01,
             viscous_integration: ViscousIntegration::Implicit,

@@ -1,0 +1,58 @@
+//! The pressure Poisson equation on a fully periodic particle set.
+//!
+//! The periodic operator annihilates constants, so the right-hand side is made mean-free (the
+//! solvability condition) and particle 0 is pinned to make the matrix definite; the solution is
+//! then shifted to zero mean.
+
+use super::linear_solve::{self, SolveFailure, SolveStats};
+use super::settings::SolverSettings;
+use super::sparse::Pattern;
+
+/// Solve (−∇²) p = rhs with `neg_lap` on `pattern`; `p` holds the warm start and receives the
+/// mean-free solution. `rhs` is modified (made mean-free); `sys` and `x` are scratch.
+pub fn solve_periodic(
+    pattern: &Pattern,
+    neg_lap: &[f64],
+    rhs: &mut [f64],
+    p: &mut [f64],
+    sys: &mut Vec<f64>,
+    x: &mut Vec<f64>,
+    settings: &SolverSettings,
+) -> Result<SolveStats, SolveFailure> {
+    let n = rhs.len();
+    let mean = rhs.iter().sum::<f64>() / n as f64;
+    rhs.iter_mut().for_each(|b| *b -= mean);
+    rhs[0] = 0.0;
+    sys.clear();
+    sys.extend_from_slice(neg_lap);
+    pin_first(pattern, sys);
+    let p0 = p[0];
+    x.clear();
+    x.extend(p.iter().map(|v| v - p0));
+    let stats = linear_solve::solve(
+        pattern,
+        sys,
+        settings.preconditioner,
+        rhs,
+        x,
+        1,
+        settings.ppe_tolerance,
+        settings.ppe_max_iterations,
+    )?;
+    let mean = x.iter().sum::<f64>() / n as f64;
+    p.iter_mut().zip(x.iter()).for_each(|(p, x)| *p = x - mean);
+    Ok(stats)
+}
+
+/// Replace row and column 0 by the identity (p_0 = 0), keeping the matrix symmetric.
+fn pin_first(pattern: &Pattern, val: &mut [f64]) {
+    for k in pattern.col_ptr[0]..pattern.col_ptr[1] {
+        let r = pattern.row_idx[k];
+        if r != 0 {
+            val[k] = 0.0;
+            // Rows are sorted, so row 0 is the first entry of column r.
+            val[pattern.col_ptr[r]] = 0.0;
+        }
+    }
+    val[pattern.diag[0]] = 1.0;
+}

@@ -1,0 +1,156 @@
+//! Discrete operators on analytic fields on periodic lattices (physics.md, "Discrete operators").
+
+mod common;
+use common::{cloud, gain, rel_l2, Cloud};
+use rheo::engine::domain::Vect;
+use rheo::engine::operators::{divergence, laplacian_correction, neg_laplacian_values, pressure_gradient};
+use rheo::engine::ppe::solve_periodic;
+use rheo::engine::settings::{GradientForm, SolverSettings};
+use rheo::engine::sparse::{Pattern, SymOp};
+use std::f64::consts::PI;
+
+/// ∇²f at every particle with the Morris/Brookshaw operator, renormalised or not.
+fn laplacian<const D: usize>(c: &Cloud<D>, f: &[f64], corrected: bool) -> Vec<f64> {
+    let pattern = Pattern::from_pairs(&c.pairs);
+    let mut corr = vec![1.0; f.len()];
+    laplacian_correction(&c.pairs, c.volume, &mut corr);
+    let mut val = Vec::new();
+    neg_laplacian_values(&c.pairs, &pattern, c.volume, corrected.then_some(&corr[..]), &mut val);
+    let mut out = vec![0.0; f.len()];
+    SymOp { pattern: &pattern, val: &val }.mul(f, &mut out);
+    out.iter().map(|x| -x).collect()
+}
+
+fn product_of_sines<const D: usize>(r: &Vect<D>) -> f64 {
+    (0..D).map(|k| (2.0 * PI * r[k]).sin()).product()
+}
+
+#[test]
+fn renormalised_laplacian_of_sin_sin_is_exact_to_half_a_percent_in_2d() {
+    for &jitter in &[0.0, 0.03] {
+        let c = cloud::<2>(48, 1.3, 0.01, jitter);
+        let f: Vec<f64> = c.pos.iter().map(product_of_sines).collect();
+        let exact: Vec<f64> = f.iter().map(|v| -8.0 * PI * PI * v).collect();
+        let raw = laplacian(&c, &f, false);
+        let cor = laplacian(&c, &f, true);
+        let (g_raw, g_cor) = (gain(&raw, &exact) - 1.0, gain(&cor, &exact) - 1.0);
+        println!("jitter {jitter}: raw gain {g_raw:+.4e}, corrected {g_cor:+.4e}, corrected L2 {:.3e}", rel_l2(&cor, &exact));
+        // physics.md measures the raw bias at about −3% (h = 1.3 L0, η² = 0.01 h²): it must show.
+        assert!(g_raw < -0.02 && g_raw > -0.045, "raw bias {g_raw}");
+        assert!(g_cor.abs() < 5e-3, "corrected bias {g_cor}");
+        // Pointwise, the Brookshaw form is not consistent on a disordered set: its noise grows
+        // with the jitter even where the mean gain is right.
+        let pointwise = if jitter == 0.0 { 0.01 } else { 0.3 };
+        assert!(rel_l2(&cor, &exact) < pointwise);
+    }
+}
+
+#[test]
+fn renormalised_laplacian_removes_the_bias_in_3d() {
+    let c = cloud::<3>(20, 1.3, 0.01, 0.0);
+    let f: Vec<f64> = c.pos.iter().map(|r| (2.0 * PI * r[0]).sin()).collect();
+    let exact: Vec<f64> = f.iter().map(|v| -4.0 * PI * PI * v).collect();
+    let raw = gain(&laplacian(&c, &f, false), &exact) - 1.0;
+    let cor = gain(&laplacian(&c, &f, true), &exact) - 1.0;
+    println!("3D raw gain {raw:+.4e}, corrected {cor:+.4e}");
+    assert!(cor.abs() < 1e-2 && cor.abs() < 0.5 * raw.abs(), "raw {raw}, corrected {cor}");
+}
+
+/// −Σ_j V x_ij² W'(r)/r on the infinite 2D unit lattice: the second moment that the gradient
+/// and divergence carry, summed directly from the kernel polynomial (independent of the engine).
+fn lattice_moment_2d(h_over_dx: f64) -> f64 {
+    let alpha = 9.0 / (4.0 * PI) / (h_over_dx * h_over_dx);
+    let mut m = 0.0;
+    for i in -6i32..=6 {
+        for j in -6i32..=6 {
+            let r = ((i * i + j * j) as f64).sqrt();
+            let q = r / h_over_dx;
+            if r > 0.0 && q < 2.0 {
+                let dk = -(7.0 / 3.0) * q * (1.0 - q / 2.0).powi(5) * (5.0 * q + 2.0);
+                m -= (i * i) as f64 * alpha / h_over_dx * dk / r;
+            }
+        }
+    }
+    m
+}
+
+#[test]
+fn divergence_of_a_linear_field_is_its_trace_away_from_the_seam() {
+    let c = cloud::<2>(48, 1.3, 0.01, 0.0);
+    // u = G r with tr G = 0.7; only particles whose neighbourhood does not cross the periodic
+    // seam see a linear field.
+    let g = nalgebra::Matrix2::new(0.3, -1.1, 0.8, 0.4);
+    let u: Vec<Vect<2>> = c.pos.iter().map(|r| g * r).collect();
+    let mut div = vec![0.0; u.len()];
+    divergence(&c.pairs, c.volume, &u, &mut div);
+    let margin = 2.0 * c.kernel.h;
+    let worst = c
+        .pos
+        .iter()
+        .zip(&div)
+        .filter(|(r, _)| r.iter().all(|x| *x > margin && *x < 1.0 - margin))
+        .map(|(_, d)| (d - 0.7).abs() / 0.7)
+        .fold(0.0, f64::max);
+    let moment_error = (lattice_moment_2d(1.3) - 1.0).abs();
+    println!("linear divergence worst relative error {worst:.4e}, lattice moment error {moment_error:.4e}");
+    // The whole error is the lattice second moment's departure from the identity (−1.63% at
+    // h = 1.3 L0): the operator itself adds nothing.
+    assert!((worst - moment_error).abs() < 1e-10, "{worst} vs {moment_error}");
+    assert!(worst < 0.02);
+}
+
+#[test]
+fn pressure_gradient_of_a_smooth_field_in_both_forms() {
+    for &jitter in &[0.0, 0.03] {
+        let c = cloud::<2>(48, 1.3, 0.01, jitter);
+        let p: Vec<f64> = c.pos.iter().map(|r| (2.0 * PI * r[0]).sin() * (2.0 * PI * r[1]).cos()).collect();
+        let exact: Vec<f64> = c
+            .pos
+            .iter()
+            .flat_map(|r| {
+                let (x, y) = (2.0 * PI * r[0], 2.0 * PI * r[1]);
+                [2.0 * PI * x.cos() * y.cos(), -2.0 * PI * x.sin() * y.sin()]
+            })
+            .collect();
+        for form in [GradientForm::Difference, GradientForm::Symmetric] {
+            let mut g = vec![Vect::<2>::zeros(); p.len()];
+            pressure_gradient(&c.pairs, c.volume, 1.0, form, &p, &mut g);
+            let flat: Vec<f64> = g.iter().flat_map(|v| [v[0], v[1]]).collect();
+            let e = rel_l2(&flat, &exact);
+            println!("jitter {jitter} {form:?}: relative L2 error {e:.3e}");
+            // Symmetric forms carry an O(p/h) error on a disordered set (physics.md).
+            // On the lattice the error is the 1.6% second-moment error plus resolution. On a
+            // disordered set the symmetric form adds an O(p·jitter/h) error (it is not exact for
+            // a constant): the reason the difference form is the default.
+            if jitter == 0.0 || form == GradientForm::Difference {
+                assert!(e < 0.03, "{form:?} jitter {jitter}: {e}");
+            } else {
+                assert!(e > 0.1, "{form:?} on a disordered set should show its known error: {e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
+    let c = cloud::<2>(40, 1.3, 0.01, 0.02);
+    let pattern = Pattern::from_pairs(&c.pairs);
+    let mut corr = vec![1.0; c.pos.len()];
+    laplacian_correction(&c.pairs, c.volume, &mut corr);
+    let mut val = Vec::new();
+    neg_laplacian_values(&c.pairs, &pattern, c.volume, Some(&corr), &mut val);
+    let target: Vec<f64> = c.pos.iter().map(|r| (2.0 * PI * r[0]).sin() * (2.0 * PI * r[1]).sin() + 3.0).collect();
+    let mut rhs = vec![0.0; target.len()];
+    SymOp { pattern: &pattern, val: &val }.mul(&target, &mut rhs);
+    // An inconsistent constant in the right-hand side must be projected out, not break the solve.
+    rhs.iter_mut().for_each(|b| *b += 0.25);
+    let settings = SolverSettings::default();
+    let (mut p, mut sys, mut x) = (vec![0.0; target.len()], Vec::new(), Vec::new());
+    let stats = solve_periodic(&pattern, &val, &mut rhs, &mut p, &mut sys, &mut x, &settings).unwrap();
+    let mean = target.iter().sum::<f64>() / target.len() as f64;
+    let shifted: Vec<f64> = target.iter().map(|t| t - mean).collect();
+    let e = rel_l2(&p, &shifted);
+    println!("PPE: {} iterations, relative error {e:.3e}", stats.iterations);
+    assert!(p.iter().sum::<f64>().abs() < 1e-9 * p.len() as f64);
+    assert!(e < 1e-6, "{e}");
+}
