@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "rheo", version, about = "A numerical rheometer: ISPH fluids through SAOS and droplet protocols")]
+#[command(
+    name = "rheo",
+    version,
+    about = "A numerical rheometer: ISPH fluids through SAOS and droplet protocols"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -44,11 +48,20 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Sweep { file, out, check, quiet } => rheo::cli::sweep::run(&file, out.as_deref(), quiet).map(|o| {
+        Command::Sweep {
+            file,
+            out,
+            check,
+            quiet,
+        } => rheo::cli::sweep::run(&file, out.as_deref(), quiet).map(|o| {
             rheo::cli::sweep::print(&file.display().to_string(), &o);
             !check || o.rows.iter().all(|r| r.pass)
         }),
-        Command::Bench { particles, threads, steps } => rheo::cli::bench::run(&particles, &threads, steps).map(|_| true),
+        Command::Bench {
+            particles,
+            threads,
+            steps,
+        } => rheo::cli::bench::run(&particles, &threads, steps).map(|_| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -3,7 +3,9 @@
 mod common;
 use common::{cloud, gain, rel_l2, Cloud};
 use rheo::engine::domain::Vect;
-use rheo::engine::operators::{divergence, laplacian_correction, neg_laplacian_values, pressure_gradient};
+use rheo::engine::operators::{
+    divergence, laplacian_correction, neg_laplacian_values, pressure_gradient,
+};
 use rheo::engine::ppe::solve_periodic;
 use rheo::engine::settings::{GradientForm, SolverSettings};
 use rheo::engine::sparse::{Pattern, SymOp};
@@ -15,9 +17,19 @@ fn laplacian<const D: usize>(c: &Cloud<D>, f: &[f64], corrected: bool) -> Vec<f6
     let mut corr = vec![1.0; f.len()];
     laplacian_correction(&c.pairs, c.volume, &mut corr);
     let mut val = Vec::new();
-    neg_laplacian_values(&c.pairs, &pattern, c.volume, corrected.then_some(&corr[..]), &mut val);
+    neg_laplacian_values(
+        &c.pairs,
+        &pattern,
+        c.volume,
+        corrected.then_some(&corr[..]),
+        &mut val,
+    );
     let mut out = vec![0.0; f.len()];
-    SymOp { pattern: &pattern, val: &val }.mul(f, &mut out);
+    SymOp {
+        pattern: &pattern,
+        val: &val,
+    }
+    .mul(f, &mut out);
     out.iter().map(|x| -x).collect()
 }
 
@@ -34,7 +46,10 @@ fn renormalised_laplacian_of_sin_sin_is_exact_to_half_a_percent_in_2d() {
         let raw = laplacian(&c, &f, false);
         let cor = laplacian(&c, &f, true);
         let (g_raw, g_cor) = (gain(&raw, &exact) - 1.0, gain(&cor, &exact) - 1.0);
-        println!("jitter {jitter}: raw gain {g_raw:+.4e}, corrected {g_cor:+.4e}, corrected L2 {:.3e}", rel_l2(&cor, &exact));
+        println!(
+            "jitter {jitter}: raw gain {g_raw:+.4e}, corrected {g_cor:+.4e}, corrected L2 {:.3e}",
+            rel_l2(&cor, &exact)
+        );
         // physics.md measures the raw bias at about −3% (h = 1.3 L0, η² = 0.01 h²): it must show.
         assert!(g_raw < -0.02 && g_raw > -0.045, "raw bias {g_raw}");
         assert!(g_cor.abs() < 5e-3, "corrected bias {g_cor}");
@@ -53,7 +68,10 @@ fn renormalised_laplacian_removes_the_bias_in_3d() {
     let raw = gain(&laplacian(&c, &f, false), &exact) - 1.0;
     let cor = gain(&laplacian(&c, &f, true), &exact) - 1.0;
     println!("3D raw gain {raw:+.4e}, corrected {cor:+.4e}");
-    assert!(cor.abs() < 1e-2 && cor.abs() < 0.5 * raw.abs(), "raw {raw}, corrected {cor}");
+    assert!(
+        cor.abs() < 1e-2 && cor.abs() < 0.5 * raw.abs(),
+        "raw {raw}, corrected {cor}"
+    );
 }
 
 /// −Σ_j V x_ij² W'(r)/r on the infinite 2D unit lattice: the second moment that the gradient
@@ -95,7 +113,10 @@ fn divergence_of_a_linear_field_is_its_trace_away_from_the_seam() {
     println!("linear divergence worst relative error {worst:.4e}, lattice moment error {moment_error:.4e}");
     // The whole error is the lattice second moment's departure from the identity (−1.63% at
     // h = 1.3 L0): the operator itself adds nothing.
-    assert!((worst - moment_error).abs() < 1e-10, "{worst} vs {moment_error}");
+    assert!(
+        (worst - moment_error).abs() < 1e-10,
+        "{worst} vs {moment_error}"
+    );
     assert!(worst < 0.02);
 }
 
@@ -103,7 +124,11 @@ fn divergence_of_a_linear_field_is_its_trace_away_from_the_seam() {
 fn pressure_gradient_of_a_smooth_field_in_both_forms() {
     for &jitter in &[0.0, 0.03] {
         let c = cloud::<2>(48, 1.3, 0.01, jitter);
-        let p: Vec<f64> = c.pos.iter().map(|r| (2.0 * PI * r[0]).sin() * (2.0 * PI * r[1]).cos()).collect();
+        let p: Vec<f64> = c
+            .pos
+            .iter()
+            .map(|r| (2.0 * PI * r[0]).sin() * (2.0 * PI * r[1]).cos())
+            .collect();
         let exact: Vec<f64> = c
             .pos
             .iter()
@@ -125,7 +150,10 @@ fn pressure_gradient_of_a_smooth_field_in_both_forms() {
             if jitter == 0.0 || form == GradientForm::Difference {
                 assert!(e < 0.03, "{form:?} jitter {jitter}: {e}");
             } else {
-                assert!(e > 0.1, "{form:?} on a disordered set should show its known error: {e}");
+                assert!(
+                    e > 0.1,
+                    "{form:?} on a disordered set should show its known error: {e}"
+                );
             }
         }
     }
@@ -139,18 +167,32 @@ fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
     laplacian_correction(&c.pairs, c.volume, &mut corr);
     let mut val = Vec::new();
     neg_laplacian_values(&c.pairs, &pattern, c.volume, Some(&corr), &mut val);
-    let target: Vec<f64> = c.pos.iter().map(|r| (2.0 * PI * r[0]).sin() * (2.0 * PI * r[1]).sin() + 3.0).collect();
+    let target: Vec<f64> = c
+        .pos
+        .iter()
+        .map(|r| (2.0 * PI * r[0]).sin() * (2.0 * PI * r[1]).sin() + 3.0)
+        .collect();
     let mut rhs = vec![0.0; target.len()];
-    SymOp { pattern: &pattern, val: &val }.mul(&target, &mut rhs);
+    SymOp {
+        pattern: &pattern,
+        val: &val,
+    }
+    .mul(&target, &mut rhs);
     // An inconsistent constant in the right-hand side must be projected out, not break the solve.
     rhs.iter_mut().for_each(|b| *b += 0.25);
     let settings = SolverSettings::default();
     let (mut p, mut sys, mut x) = (vec![0.0; target.len()], Vec::new(), Vec::new());
-    let stats = solve_periodic(&pattern, &val, &mut rhs, &mut p, &mut sys, &mut x, &settings).unwrap();
+    let stats = solve_periodic(
+        &pattern, &val, &mut rhs, &mut p, &mut sys, &mut x, &settings,
+    )
+    .unwrap();
     let mean = target.iter().sum::<f64>() / target.len() as f64;
     let shifted: Vec<f64> = target.iter().map(|t| t - mean).collect();
     let e = rel_l2(&p, &shifted);
-    println!("PPE: {} iterations, relative error {e:.3e}", stats.iterations);
+    println!(
+        "PPE: {} iterations, relative error {e:.3e}",
+        stats.iterations
+    );
     assert!(p.iter().sum::<f64>().abs() < 1e-9 * p.len() as f64);
     assert!(e < 1e-6, "{e}");
 }

@@ -8,7 +8,9 @@ use rheo::scenes::{lattice::lattice, taylor_green};
 /// Least-squares slope of ln E(t): the measured energy decay rate (1/time).
 fn decay_rate(samples: &[(f64, f64)]) -> f64 {
     let n = samples.len() as f64;
-    let (st, sy) = samples.iter().fold((0.0, 0.0), |(a, b), &(t, e)| (a + t, b + e.ln()));
+    let (st, sy) = samples
+        .iter()
+        .fold((0.0, 0.0), |(a, b), &(t, e)| (a + t, b + e.ln()));
     let (mt, my) = (st / n, sy / n);
     let (num, den) = samples.iter().fold((0.0, 0.0), |(a, b), &(t, e)| {
         (a + (t - mt) * (e.ln() - my), b + (t - mt) * (t - mt))
@@ -20,9 +22,27 @@ fn run(re: f64, n: usize) -> (f64, f64) {
     let domain = PeriodicBox::new(Vect::<2>::new(1.0, 1.0));
     let (pos, l0) = lattice(&domain, [n, n]);
     let nu = 1.0 / re;
-    let fluid = Fluid { density: 1.0, viscosity: nu };
-    let mut sim = Simulation::new(domain, pos, l0, 1.3 * l0, fluid, SolverSettings::default(), vec![]);
-    let vel: Vec<_> = sim.pos.iter().map(|r| taylor_green::velocity(r, 1.0, 1.0)).collect();
+    let fluid = Fluid {
+        density: 1.0,
+        viscosity: nu,
+    };
+    // h = 1.5 L0 (28 neighbours). Measured with this code at 64², Re = 100: h = 1.3 L0 decays
+    // 4.3% too fast, 1.5 L0 0.6%, 2.0 L0 9.8% too slow (particle noise energy); see README.
+    let mut sim = Simulation::new(
+        domain,
+        pos,
+        l0,
+        1.5 * l0,
+        fluid,
+        SolverSettings::default(),
+        vec![],
+    );
+    sim.speed_limit = 10.0;
+    let vel: Vec<_> = sim
+        .pos
+        .iter()
+        .map(|r| taylor_green::velocity(r, 1.0, 1.0))
+        .collect();
     sim.vel = vel;
     let e0 = sim.kinetic_energy();
     let mut samples = vec![(0.0, e0)];
@@ -39,7 +59,10 @@ fn run(re: f64, n: usize) -> (f64, f64) {
 fn energy_decay_rate_re100_within_2_percent() {
     let (measured, exact) = run(100.0, 64);
     let err = measured / exact - 1.0;
-    println!("Re=100: measured {measured:.5}, exact {exact:.5}, error {:.3}%", 100.0 * err);
+    println!(
+        "Re=100: measured {measured:.5}, exact {exact:.5}, error {:.3}%",
+        100.0 * err
+    );
     assert!(err.abs() < 0.02, "decay-rate error {:.3}%", 100.0 * err);
 }
 
@@ -47,6 +70,9 @@ fn energy_decay_rate_re100_within_2_percent() {
 fn energy_decay_rate_re10_within_2_percent() {
     let (measured, exact) = run(10.0, 64);
     let err = measured / exact - 1.0;
-    println!("Re=10: measured {measured:.5}, exact {exact:.5}, error {:.3}%", 100.0 * err);
+    println!(
+        "Re=10: measured {measured:.5}, exact {exact:.5}, error {:.3}%",
+        100.0 * err
+    );
     assert!(err.abs() < 0.02, "decay-rate error {:.3}%", 100.0 * err);
 }

@@ -68,10 +68,11 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
         }
         a.swap(col, piv);
         b.swap(col, piv);
+        let pivot_row = a[col];
         for r in col + 1..3 {
-            let f = a[r][col] / a[col][col];
-            for c in col..3 {
-                a[r][c] -= f * a[col][c];
+            let f = a[r][col] / pivot_row[col];
+            for (x, p) in a[r].iter_mut().zip(pivot_row.iter()).skip(col) {
+                *x -= f * p;
             }
             b[r] -= f * b[col];
         }
@@ -88,10 +89,20 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
 mod tests {
     use super::*;
 
-    fn signal(n_per: usize, periods: usize, omega: f64, v0: f64, w0: f64, c: f64) -> (Vec<f64>, Vec<f64>) {
+    fn signal(
+        n_per: usize,
+        periods: usize,
+        omega: f64,
+        v0: f64,
+        w0: f64,
+        c: f64,
+    ) -> (Vec<f64>, Vec<f64>) {
         let dt = 2.0 * std::f64::consts::PI / omega / n_per as f64;
         let t: Vec<f64> = (1..=n_per * periods).map(|k| k as f64 * dt).collect();
-        let v = t.iter().map(|&t| v0 * (omega * t).sin() + w0 * (omega * t).cos() + c).collect();
+        let v = t
+            .iter()
+            .map(|&t| v0 * (omega * t).sin() + w0 * (omega * t).cos() + c)
+            .collect();
         (t, v)
     }
 
@@ -99,17 +110,27 @@ mod tests {
     fn projection_recovers_exact_sinusoid() {
         let (t, v) = signal(100, 6, 3.0, 0.123, -0.456, 0.0);
         let a = project(&t, &v, 3.0);
-        assert!((a.v0 - 0.123).abs() < 1e-9 && (a.w0 + 0.456).abs() < 1e-9, "{a:?}");
+        assert!(
+            (a.v0 - 0.123).abs() < 1e-9 && (a.w0 + 0.456).abs() < 1e-9,
+            "{a:?}"
+        );
     }
 
     #[test]
     fn least_squares_recovers_sinusoid_with_offset_and_uneven_samples() {
         let (mut t, _) = signal(37, 4, 30.0, 0.0, 0.0, 0.0);
         // Uneven spacing: the projection would be biased, least squares is not.
-        t.iter_mut().enumerate().for_each(|(k, x)| *x += 1e-3 * ((k * 7919) % 13) as f64 / 13.0);
-        let v: Vec<f64> = t.iter().map(|&t| 2.5 * (30.0 * t).sin() + 0.7 * (30.0 * t).cos() - 0.3).collect();
+        t.iter_mut()
+            .enumerate()
+            .for_each(|(k, x)| *x += 1e-3 * ((k * 7919) % 13) as f64 / 13.0);
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&t| 2.5 * (30.0 * t).sin() + 0.7 * (30.0 * t).cos() - 0.3)
+            .collect();
         let a = least_squares(&t, &v, 30.0).unwrap();
-        assert!((a.v0 - 2.5).abs() < 1e-9 && (a.w0 - 0.7).abs() < 1e-9 && (a.offset + 0.3).abs() < 1e-9);
+        assert!(
+            (a.v0 - 2.5).abs() < 1e-9 && (a.w0 - 0.7).abs() < 1e-9 && (a.offset + 0.3).abs() < 1e-9
+        );
     }
 
     #[test]

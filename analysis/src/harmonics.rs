@@ -40,7 +40,9 @@ mod tests {
 
     #[test]
     fn pure_sinusoid_has_no_third_harmonic() {
-        let v: Vec<f64> = (0..400).map(|k| (2.0 * PI * k as f64 / 100.0).sin()).collect();
+        let v: Vec<f64> = (0..400)
+            .map(|k| (2.0 * PI * k as f64 / 100.0).sin())
+            .collect();
         assert!(third_harmonic_ratio(&v, 4).unwrap() < 1e-12);
     }
 }

@@ -118,7 +118,10 @@ mod tests {
         let n = 200;
         let dt = 2.0 * std::f64::consts::PI / s.omega / n as f64;
         let t: Vec<f64> = (0..6 * n).map(|k| k as f64 * dt).collect();
-        let v: Vec<f64> = t.iter().map(|&t| exact.v0 * (3.0 * t).sin() + exact.w0 * (3.0 * t).cos()).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|&t| exact.v0 * (3.0 * t).sin() + exact.w0 * (3.0 * t).cos())
+            .collect();
         let a = project(&t, &v, s.omega);
         assert!((a.v0 - exact.v0).abs() < 1e-9 && (a.w0 - exact.w0).abs() < 1e-9);
         let m = moduli(&s, &a);
@@ -134,7 +137,11 @@ mod tests {
         let (l2, w) = (s.wavenumber * s.wavenumber, s.omega);
         let (re, im) = (l2 * gpp / w, -l2 * gp / w + w * s.density);
         let d = re * re + im * im;
-        let a = Amplitudes { v0: s.amplitude * re / d, w0: -s.amplitude * im / d, offset: 0.0 };
+        let a = Amplitudes {
+            v0: s.amplitude * re / d,
+            w0: -s.amplitude * im / d,
+            offset: 0.0,
+        };
         let m = moduli(&s, &a);
         assert!((m.g_storage - gp).abs() < 1e-9 && (m.g_loss - gpp).abs() < 1e-9);
     }

@@ -63,7 +63,10 @@ fn padded_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo / 1.5, hi * 1.5)
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, c: &LogLogChart) -> Result<(), String>
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    c: &LogLogChart,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -99,7 +102,9 @@ where
                 .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
                 .map_err(|e| e.to_string())?
                 .label(&s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
         } else {
             chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
@@ -125,7 +130,10 @@ pub fn write_loglog(chart: &LogLogChart, stem: &Path) -> Result<(), String> {
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
     draw(SVGBackend::new(&svg, (800, 560)).into_drawing_area(), chart)?;
-    draw(BitMapBackend::new(&png, (800, 560)).into_drawing_area(), chart)?;
+    draw(
+        BitMapBackend::new(&png, (800, 560)).into_drawing_area(),
+        chart,
+    )?;
     Ok(())
 }
 

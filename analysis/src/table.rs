@@ -87,21 +87,48 @@ pub fn to_dataframe(rows: &[Row]) -> Result<DataFrame, TableError> {
     for (c, (name, _)) in first.iter().enumerate() {
         let cells: Vec<&Value> = rows.iter().map(|r| &r[c].1).collect();
         let name: PlSmallStr = name.as_str().into();
-        let column = match cells.iter().find(|v| !matches!(v, Value::F64(x) if !x.is_finite())) {
+        let column = match cells
+            .iter()
+            .find(|v| !matches!(v, Value::F64(x) if !x.is_finite()))
+        {
             Some(Value::Int(_)) => Column::new(
                 name,
-                cells.iter().map(|v| if let Value::Int(i) = v { Some(*i) } else { None }).collect::<Vec<_>>(),
+                cells
+                    .iter()
+                    .map(|v| {
+                        if let Value::Int(i) = v {
+                            Some(*i)
+                        } else {
+                            None
+                        }
+                    })
+                    .collect::<Vec<_>>(),
             ),
             Some(Value::Str(_)) => Column::new(
                 name,
                 cells
                     .iter()
-                    .map(|v| if let Value::Str(s) = v { Some(s.clone()) } else { None })
+                    .map(|v| {
+                        if let Value::Str(s) = v {
+                            Some(s.clone())
+                        } else {
+                            None
+                        }
+                    })
                     .collect::<Vec<_>>(),
             ),
             Some(Value::Bool(_)) => Column::new(
                 name,
-                cells.iter().map(|v| if let Value::Bool(b) = v { Some(*b) } else { None }).collect::<Vec<_>>(),
+                cells
+                    .iter()
+                    .map(|v| {
+                        if let Value::Bool(b) = v {
+                            Some(*b)
+                        } else {
+                            None
+                        }
+                    })
+                    .collect::<Vec<_>>(),
             ),
             _ => Column::new(
                 name,
@@ -176,8 +203,14 @@ mod tests {
 
     #[test]
     fn ragged_rows_are_refused() {
-        let rows: Vec<Row> = vec![vec![("a".into(), 1.0.into())], vec![("b".into(), 1.0.into())]];
-        assert!(matches!(to_dataframe(&rows), Err(TableError::Ragged { row: 1 })));
+        let rows: Vec<Row> = vec![
+            vec![("a".into(), 1.0.into())],
+            vec![("b".into(), 1.0.into())],
+        ];
+        assert!(matches!(
+            to_dataframe(&rows),
+            Err(TableError::Ragged { row: 1 })
+        ));
     }
 }
 

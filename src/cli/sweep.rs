@@ -86,7 +86,15 @@ pub fn table_row(exp: &SaosExperiment, r: &SweepRow) -> Row {
     let viscous_ratio = exp.fluid.density * r.run.omega / (exp.fluid.viscosity * l * l);
     let cols: Vec<(&str, Value)> = vec![
         ("omega", r.run.omega.into()),
-        ("status", if r.run.failure.is_some() { "failed" } else { "ok" }.into()),
+        (
+            "status",
+            if r.run.failure.is_some() {
+                "failed"
+            } else {
+                "ok"
+            }
+            .into(),
+        ),
         ("v0", opt(a.map(|a| a.v0))),
         ("w0", opt(a.map(|a| a.w0))),
         ("G_storage", opt(m.map(|m| m.g_storage))),
@@ -107,13 +115,22 @@ pub fn table_row(exp: &SaosExperiment, r: &SweepRow) -> Row {
         ("rho_omega_over_mu_l2", viscous_ratio.into()),
         ("transient_periods", r.run.transient_periods.into()),
         ("steady", r.run.steady.into()),
-        ("steps_per_period", r.run.steps_per_period.min(r.run.steps).into()),
+        (
+            "steps_per_period",
+            r.run.steps_per_period.min(r.run.steps).into(),
+        ),
         ("particles", r.run.particles.into()),
         ("steps", r.run.steps.into()),
         ("wall_s", r.run.wall_s.into()),
-        ("us_per_particle_step", (r.run.wall_s * 1e6 / particle_steps).into()),
+        (
+            "us_per_particle_step",
+            (r.run.wall_s * 1e6 / particle_steps).into(),
+        ),
         ("ppe_iterations_mean", r.run.ppe_iterations_mean.into()),
-        ("diagnostic", r.run.failure.clone().unwrap_or_default().into()),
+        (
+            "diagnostic",
+            r.run.failure.clone().unwrap_or_default().into(),
+        ),
     ];
     cols.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
 }
@@ -138,9 +155,9 @@ fn write_table(exp: &SaosExperiment, rows: &[SweepRow], dir: &Path) -> Result<()
 fn write_plot(exp: &SaosExperiment, rows: &[SweepRow], dir: &Path) -> Result<()> {
     let mut ok: Vec<&SweepRow> = rows.iter().filter(|r| r.moduli.is_some()).collect();
     ok.sort_by(|a, b| a.run.omega.total_cmp(&b.run.omega));
-    let (w_lo, w_hi) = rows
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.run.omega), b.max(r.run.omega)));
+    let (w_lo, w_hi) = rows.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
+        (a.min(r.run.omega), b.max(r.run.omega))
+    });
     let line: Vec<(f64, f64)> = (0..=40)
         .map(|k| {
             let w = w_lo * (w_hi / w_lo).powf(k as f64 / 40.0);
@@ -148,7 +165,10 @@ fn write_plot(exp: &SaosExperiment, rows: &[SweepRow], dir: &Path) -> Result<()>
         })
         .collect();
     let chart = LogLogChart {
-        title: format!("{}: SAOS moduli (Newtonian μ = {})", exp.name, exp.fluid.viscosity),
+        title: format!(
+            "{}: SAOS moduli (Newtonian μ = {})",
+            exp.name, exp.fluid.viscosity
+        ),
         x_label: "angular frequency ω (rad/s)".into(),
         y_label: "modulus (Pa)".into(),
         series: vec![
@@ -160,13 +180,19 @@ fn write_plot(exp: &SaosExperiment, rows: &[SweepRow], dir: &Path) -> Result<()>
             },
             Series {
                 label: "G″ measured".into(),
-                points: ok.iter().map(|r| (r.run.omega, r.moduli.unwrap().g_loss)).collect(),
+                points: ok
+                    .iter()
+                    .map(|r| (r.run.omega, r.moduli.unwrap().g_loss))
+                    .collect(),
                 line: false,
                 colour: 0,
             },
             Series {
                 label: "|G′| measured (theory: G′ = 0)".into(),
-                points: ok.iter().map(|r| (r.run.omega, r.moduli.unwrap().g_storage.abs())).collect(),
+                points: ok
+                    .iter()
+                    .map(|r| (r.run.omega, r.moduli.unwrap().g_storage.abs()))
+                    .collect(),
                 line: false,
                 colour: 1,
             },
@@ -185,7 +211,11 @@ fn run_one(exp: &SaosExperiment, omega: f64, bar: &ProgressBar) -> SaosRun {
         3 => saos::run::<3>(exp, omega, &report),
         _ => saos::run::<2>(exp, omega, &report),
     };
-    bar.finish_with_message(if run.failure.is_some() { "FAILED" } else { "done" });
+    bar.finish_with_message(if run.failure.is_some() {
+        "FAILED"
+    } else {
+        "done"
+    });
     run
 }
 
@@ -201,15 +231,17 @@ pub struct SweepOutcome {
 pub fn run(path: &Path, out: Option<&Path>, quiet: bool) -> Result<SweepOutcome> {
     let exp = config::load_saos(path)?;
     let dir = output_folder(&exp, out);
-    std::fs::create_dir_all(dir.join("series")).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir.join("series"))
+        .with_context(|| format!("creating {}", dir.display()))?;
     let omegas = exp.saos.omega.values();
     let multi = MultiProgress::new();
     if quiet {
         multi.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let style = ProgressStyle::with_template("ω = {prefix:>9} [{bar:30}] {pos}/{len} periods {msg}")
-        .expect("valid template")
-        .progress_chars("=> ");
+    let style =
+        ProgressStyle::with_template("ω = {prefix:>9} [{bar:30}] {pos}/{len} periods {msg}")
+            .expect("valid template")
+            .progress_chars("=> ");
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(exp.threads.unwrap_or(0))
         .build()
@@ -224,7 +256,11 @@ pub fn run(path: &Path, out: Option<&Path>, quiet: bool) -> Result<SweepOutcome>
         scope.spawn(move || {
             pool.install(|| {
                 omegas.par_iter().for_each_with(tx, |tx, &omega| {
-                    let bar = multi.add(ProgressBar::new(1).with_style(style.clone()).with_prefix(format!("{omega:.4}")));
+                    let bar = multi.add(
+                        ProgressBar::new(1)
+                            .with_style(style.clone())
+                            .with_prefix(format!("{omega:.4}")),
+                    );
                     let _ = tx.send(run_one(exp, omega, &bar));
                 });
             })
@@ -283,7 +319,8 @@ fn write_summary(exp: &SaosExperiment, path: &Path, rows: &[SweepRow], dir: &Pat
         },
     });
     let f = dir.join("summary.json");
-    std::fs::write(&f, serde_json::to_string_pretty(&summary)?).with_context(|| format!("writing {}", f.display()))?;
+    std::fs::write(&f, serde_json::to_string_pretty(&summary)?)
+        .with_context(|| format!("writing {}", f.display()))?;
     Ok(())
 }
 
@@ -309,7 +346,11 @@ pub fn print(exp_name: &str, outcome: &SweepOutcome) {
             r.run.steps,
             r.run.wall_s,
             r.run.wall_s * 1e6 / ps,
-            if r.pass { "pass".to_string() } else { format!("FAIL {}", r.run.failure.clone().unwrap_or_default()) }
+            if r.pass {
+                "pass".to_string()
+            } else {
+                format!("FAIL {}", r.run.failure.clone().unwrap_or_default())
+            }
         );
     }
     let all = outcome.rows.iter().all(|r| r.pass);

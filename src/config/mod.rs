@@ -222,8 +222,15 @@ pub fn parse<T: for<'de> Deserialize<'de>>(text: &str, path: &str) -> Result<T, 
 /// Read and validate a SAOS experiment file.
 pub fn load_saos(path: &Path) -> Result<SaosExperiment, ConfigError> {
     let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: p.clone(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: p.clone(),
+        source,
+    })?;
     let exp: SaosExperiment = parse(&text, &p)?;
-    validate::saos(&exp).map_err(|(field, reason)| ConfigError::Invalid { path: p, field, reason })?;
+    validate::saos(&exp).map_err(|(field, reason)| ConfigError::Invalid {
+        path: p,
+        field,
+        reason,
+    })?;
     Ok(exp)
 }

@@ -38,7 +38,10 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
         return refuse("solver.ppe_max_iterations", "must be at least 1");
     }
     if !(s.eta2_over_h2.is_finite() && (0.0..1.0).contains(&s.eta2_over_h2)) {
-        return refuse("solver.eta2_over_h2", format!("must lie in [0, 1) (got {})", s.eta2_over_h2));
+        return refuse(
+            "solver.eta2_over_h2",
+            format!("must lie in [0, 1) (got {})", s.eta2_over_h2),
+        );
     }
     in_range("solver.cfl", s.cfl, 0.0, 1.0)?;
     in_range("solver.viscous_factor", s.viscous_factor, 0.0, 1.0)?;
@@ -47,16 +50,27 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
         positive("solver.dt", dt)?;
     }
     if !(s.shifting.coefficient.is_finite() && s.shifting.coefficient >= 0.0) {
-        return refuse("solver.shifting.coefficient", format!("must be ≥ 0 (got {})", s.shifting.coefficient));
+        return refuse(
+            "solver.shifting.coefficient",
+            format!("must be ≥ 0 (got {})", s.shifting.coefficient),
+        );
     }
-    in_range("solver.shifting.max_fraction_of_h", s.shifting.max_fraction_of_h, 0.0, 1.0)?;
+    in_range(
+        "solver.shifting.max_fraction_of_h",
+        s.shifting.max_fraction_of_h,
+        0.0,
+        1.0,
+    )?;
     Ok(())
 }
 
 /// Validate a SAOS experiment.
 pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     if e.name.trim().is_empty() || e.name.contains(['/', '\\']) || e.name.contains("..") {
-        return refuse("name", "must be a non-empty folder name without '/', '\\' or '..'");
+        return refuse(
+            "name",
+            "must be a non-empty folder name without '/', '\\' or '..'",
+        );
     }
     let d = e.dimension;
     if d != 2 && d != 3 {
@@ -65,18 +79,30 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     positive("fluid.density", e.fluid.density)?;
     positive("fluid.viscosity", e.fluid.viscosity).map_err(|(f, r)| {
         if e.fluid.viscosity == 0.0 {
-            (f, "must be positive: an inviscid fluid has no steady oscillatory response".into())
+            (
+                f,
+                "must be positive: an inviscid fluid has no steady oscillatory response".into(),
+            )
         } else {
             (f, r)
         }
     })?;
     if e.domain.length.len() != d {
-        return refuse("box.length", format!("needs {d} values for dimension {d} (got {})", e.domain.length.len()));
+        return refuse(
+            "box.length",
+            format!(
+                "needs {d} values for dimension {d} (got {})",
+                e.domain.length.len()
+            ),
+        );
     }
     if e.domain.particles.len() != d {
         return refuse(
             "box.particles",
-            format!("needs {d} values for dimension {d} (got {})", e.domain.particles.len()),
+            format!(
+                "needs {d} values for dimension {d} (got {})",
+                e.domain.particles.len()
+            ),
         );
     }
     for (k, &l) in e.domain.length.iter().enumerate() {
@@ -87,8 +113,12 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
             return refuse(format!("box.particles[{k}]"), "must be at least 1 (got 0)");
         }
     }
-    let spacing: Vec<f64> = (0..d).map(|k| e.domain.length[k] / e.domain.particles[k] as f64).collect();
-    let (smin, smax) = spacing.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &s| (a.min(s), b.max(s)));
+    let spacing: Vec<f64> = (0..d)
+        .map(|k| e.domain.length[k] / e.domain.particles[k] as f64)
+        .collect();
+    let (smin, smax) = spacing
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &s| (a.min(s), b.max(s)));
     if smax > 1.5 * smin {
         return refuse(
             "box.particles",
@@ -96,7 +126,10 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
         );
     }
     if !(e.kernel.h_over_dx.is_finite() && (1.0..=3.0).contains(&e.kernel.h_over_dx)) {
-        return refuse("kernel.h_over_dx", format!("must lie in [1, 3] (got {})", e.kernel.h_over_dx));
+        return refuse(
+            "kernel.h_over_dx",
+            format!("must lie in [1, 3] (got {})", e.kernel.h_over_dx),
+        );
     }
     let volume: f64 = e.domain.length.iter().product();
     let n: usize = e.domain.particles.iter().product();
@@ -127,10 +160,16 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
             positive("saos.omega.from", *from)?;
             positive("saos.omega.to", *to)?;
             if to < from {
-                return refuse("saos.omega.to", format!("must not be below saos.omega.from ({to} < {from})"));
+                return refuse(
+                    "saos.omega.to",
+                    format!("must not be below saos.omega.from ({to} < {from})"),
+                );
             }
             if *points == 0 || *points > 1000 {
-                return refuse("saos.omega.points", format!("must lie in 1..=1000 (got {points})"));
+                return refuse(
+                    "saos.omega.points",
+                    format!("must lie in 1..=1000 (got {points})"),
+                );
             }
         }
     }
@@ -139,12 +178,18 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     }
     in_range("saos.steady_tolerance", e.saos.steady_tolerance, 0.0, 0.5)?;
     if e.saos.max_transient_periods < e.saos.transient_periods {
-        return refuse("saos.max_transient_periods", "must not be below saos.transient_periods");
+        return refuse(
+            "saos.max_transient_periods",
+            "must not be below saos.transient_periods",
+        );
     }
     if e.saos.min_steps_per_period < 8 {
         return refuse(
             "saos.min_steps_per_period",
-            format!("must be at least 8 to resolve a period (got {})", e.saos.min_steps_per_period),
+            format!(
+                "must be at least 8 to resolve a period (got {})",
+                e.saos.min_steps_per_period
+            ),
         );
     }
     solver(&e.solver)?;

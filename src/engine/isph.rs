@@ -4,9 +4,9 @@
 use super::domain::{PeriodicBox, Vect};
 use super::kernel::WendlandC4;
 use super::linear_solve::{self, SolveStats};
-use super::ppe;
 use super::neighbours::{build_pairs, Pairs};
 use super::operators;
+use super::ppe;
 use super::settings::{SolverSettings, ViscousIntegration};
 use super::shifting::shift_vectors;
 use super::sparse::{Pattern, SymOp};
@@ -216,12 +216,17 @@ impl<const D: usize> Simulation<D> {
 
     /// Largest speed (length/time).
     pub fn u_max(&self) -> f64 {
-        self.vel.par_iter().map(|u| u.norm()).reduce(|| 0.0, f64::max)
+        self.vel
+            .par_iter()
+            .map(|u| u.norm())
+            .reduce(|| 0.0, f64::max)
     }
 
     /// Kinetic energy per unit mass summed over particles, Σ ½|u|² V ρ0 (energy).
     pub fn kinetic_energy(&self) -> f64 {
-        0.5 * self.fluid.density * self.volume * self.vel.par_iter().map(|u| u.norm_squared()).sum::<f64>()
+        0.5 * self.fluid.density
+            * self.volume
+            * self.vel.par_iter().map(|u| u.norm_squared()).sum::<f64>()
     }
 
     /// Time-step limits now; `u_floor` (length/time) stands in for u_max before the flow starts.
@@ -249,7 +254,13 @@ impl<const D: usize> Simulation<D> {
     /// Rebuild the pair list at the current positions (done by `step`; public for diagnostics).
     pub fn update_pairs(&mut self) {
         let eta2 = self.settings.eta2_over_h2 * self.kernel.h * self.kernel.h;
-        build_pairs(&self.domain, &self.kernel, eta2, &self.pos, &mut self.work.pairs);
+        build_pairs(
+            &self.domain,
+            &self.kernel,
+            eta2,
+            &self.pos,
+            &mut self.work.pairs,
+        );
         self.work.pattern = Pattern::from_pairs(&self.work.pairs);
     }
 
@@ -266,7 +277,10 @@ impl<const D: usize> Simulation<D> {
         if self.settings.laplacian_correction {
             operators::laplacian_correction(&w.pairs, self.volume, &mut w.corr);
         }
-        let corr = self.settings.laplacian_correction.then_some(w.corr.as_slice());
+        let corr = self
+            .settings
+            .laplacian_correction
+            .then_some(w.corr.as_slice());
         operators::neg_laplacian_values(&w.pairs, &w.pattern, self.volume, corr, &mut w.neg_lap);
         let mut t_asm = clock.elapsed().as_secs_f64();
 
@@ -327,7 +341,10 @@ impl<const D: usize> Simulation<D> {
             &mut w.grad_p,
         );
         // u^{n+1} = u* − Δt ∇p/ρ, kept in ustar.
-        w.ustar.par_iter_mut().zip(&w.grad_p).for_each(|(u, g)| *u -= g * dt);
+        w.ustar
+            .par_iter_mut()
+            .zip(&w.grad_p)
+            .for_each(|(u, g)| *u -= g * dt);
 
         w.shift.clear();
         w.shift.resize(n, Vect::<D>::zeros());
@@ -397,7 +414,8 @@ impl<const D: usize> Simulation<D> {
         };
         w.ustar.clear();
         if nu == 0.0 {
-            w.ustar.extend(self.vel.iter().zip(&w.acc).map(|(u, a)| u + a * dt));
+            w.ustar
+                .extend(self.vel.iter().zip(&w.acc).map(|(u, a)| u + a * dt));
             return Ok(0);
         }
         // ∇²u^n per component, column-major n×D in w.rhs.
@@ -464,7 +482,8 @@ impl<const D: usize> Simulation<D> {
                     t: self.t,
                     reason: e.reason,
                 })?;
-                w.ustar.extend((0..n).map(|i| Vect::<D>::from_fn(|c, _| w.x[c * n + i])));
+                w.ustar
+                    .extend((0..n).map(|i| Vect::<D>::from_fn(|c, _| w.x[c * n + i])));
                 Ok(iterations)
             }
         }

@@ -2,7 +2,9 @@
 
 use super::sparse::{Pattern, SymOp};
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::matrix_free::conjugate_gradient::{conjugate_gradient, conjugate_gradient_scratch, CgError, CgParams};
+use faer::matrix_free::conjugate_gradient::{
+    conjugate_gradient, conjugate_gradient_scratch, CgError, CgParams,
+};
 use faer::matrix_free::Precond;
 use faer::{MatMut, MatRef, Par};
 use faer_precond::{Ic0, JacobiPrecond};
@@ -83,13 +85,24 @@ fn run<P: Precond<f64>>(
         ..Default::default()
     };
     // MaybeNonZero (the default) so that the warm start is used and the residual initialised.
-    match conjugate_gradient(out, precond, op, b, params, |_| {}, par, MemStack::new(&mut mem)) {
+    match conjugate_gradient(
+        out,
+        precond,
+        op,
+        b,
+        params,
+        |_| {},
+        par,
+        MemStack::new(&mut mem),
+    ) {
         Ok(info) => Ok(SolveStats {
             iterations: info.iter_count,
             rel_residual: info.rel_residual,
         }),
         Err(CgError::NoConvergence { rel_residual, .. }) => Err(SolveFailure {
-            reason: format!("no convergence in {max_iters} iterations (relative residual {rel_residual:.2e})"),
+            reason: format!(
+                "no convergence in {max_iters} iterations (relative residual {rel_residual:.2e})"
+            ),
             rel_residual,
         }),
         Err(CgError::NonPositiveDefiniteOperator) => Err(SolveFailure {

@@ -203,24 +203,27 @@ pub fn build_pairs<const D: usize>(
         .zip(gs)
         .zip(ls)
         .enumerate()
-        .for_each_init(Vec::new, |found: &mut Vec<(u32, Vect<D>)>, (i, ((((jv, rv), wv), gv), lv))| {
-            found.clear();
-            cells.for_candidates(pos, i, |j, d| {
-                if d.norm_squared() < r2max {
-                    found.push((j, d));
+        .for_each_init(
+            Vec::new,
+            |found: &mut Vec<(u32, Vect<D>)>, (i, ((((jv, rv), wv), gv), lv))| {
+                found.clear();
+                cells.for_candidates(pos, i, |j, d| {
+                    if d.norm_squared() < r2max {
+                        found.push((j, d));
+                    }
+                });
+                // Sorted neighbours give a reproducible summation order and a sorted sparse pattern.
+                found.sort_unstable_by_key(|e| e.0);
+                for (a, &(j, d)) in found.iter().enumerate() {
+                    let r2 = d.norm_squared();
+                    let r = r2.sqrt();
+                    let dwr = kernel.dw_dr_over_r(r);
+                    jv[a] = j;
+                    rv[a] = d;
+                    wv[a] = kernel.w(r);
+                    gv[a] = d * dwr;
+                    lv[a] = r2 * dwr / (r2 + eta2);
                 }
-            });
-            // Sorted neighbours give a reproducible summation order and a sorted sparse pattern.
-            found.sort_unstable_by_key(|e| e.0);
-            for (a, &(j, d)) in found.iter().enumerate() {
-                let r2 = d.norm_squared();
-                let r = r2.sqrt();
-                let dwr = kernel.dw_dr_over_r(r);
-                jv[a] = j;
-                rv[a] = d;
-                wv[a] = kernel.w(r);
-                gv[a] = d * dwr;
-                lv[a] = r2 * dwr / (r2 + eta2);
-            }
-        });
+            },
+        );
 }

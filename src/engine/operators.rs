@@ -24,7 +24,11 @@ pub fn laplacian_correction<const D: usize>(pairs: &Pairs<D>, volume: f64, out: 
             .zip(&pairs.lap[r])
             .map(|(d, f)| d.norm_squared() * f)
             .sum();
-        *c = if m < 0.0 { -(D as f64) / (volume * m) } else { 1.0 };
+        *c = if m < 0.0 {
+            -(D as f64) / (volume * m)
+        } else {
+            1.0
+        };
     });
 }
 

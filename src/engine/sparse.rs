@@ -79,13 +79,16 @@ impl SymOp<'_> {
     /// y = A x for one column.
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
         let p = self.pattern;
-        y.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, yi)| {
-            let mut s = 0.0;
-            for k in p.col_ptr[i]..p.col_ptr[i + 1] {
-                s += self.val[k] * x[p.row_idx[k]];
-            }
-            *yi = s;
-        });
+        y.par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, yi)| {
+                let mut s = 0.0;
+                for k in p.col_ptr[i]..p.col_ptr[i + 1] {
+                    s += self.val[k] * x[p.row_idx[k]];
+                }
+                *yi = s;
+            });
     }
 }
 
@@ -99,9 +102,19 @@ impl LinOp<f64> for SymOp<'_> {
     fn ncols(&self) -> usize {
         self.pattern.n()
     }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
+    fn apply(
+        &self,
+        mut out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        _par: Par,
+        _stack: &mut MemStack,
+    ) {
         for c in 0..rhs.ncols() {
-            let x = rhs.col(c).try_as_col_major().expect("contiguous column").as_slice();
+            let x = rhs
+                .col(c)
+                .try_as_col_major()
+                .expect("contiguous column")
+                .as_slice();
             let y = out
                 .as_mut()
                 .col_mut(c)
@@ -111,7 +124,13 @@ impl LinOp<f64> for SymOp<'_> {
             self.mul(x, y);
         }
     }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+    fn conj_apply(
+        &self,
+        out: MatMut<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        par: Par,
+        stack: &mut MemStack,
+    ) {
         self.apply(out, rhs, par, stack)
     }
 }

@@ -18,12 +18,20 @@ impl TimestepLimits {
     /// Limits for spacing `l0`, smoothing length `h` (length), speed `u_max` (length/time),
     /// kinematic viscosity `nu` (length²/time) and acceleration `a_max` (length/time²).
     pub fn new(s: &SolverSettings, l0: f64, h: f64, u_max: f64, nu: f64, a_max: f64) -> Self {
-        let cfl = if u_max > 0.0 { s.cfl * l0 / u_max } else { f64::INFINITY };
+        let cfl = if u_max > 0.0 {
+            s.cfl * l0 / u_max
+        } else {
+            f64::INFINITY
+        };
         let viscous = match s.viscous_integration {
             ViscousIntegration::Explicit if nu > 0.0 => s.viscous_factor * l0 * l0 / nu,
             _ => f64::INFINITY,
         };
-        let body = if a_max > 0.0 { s.body_factor * (h / a_max).sqrt() } else { f64::INFINITY };
+        let body = if a_max > 0.0 {
+            s.body_factor * (h / a_max).sqrt()
+        } else {
+            f64::INFINITY
+        };
         Self { cfl, viscous, body }
     }
 

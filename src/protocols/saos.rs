@@ -65,7 +65,15 @@ pub fn build<const D: usize>(exp: &SaosExperiment, omega: f64) -> Simulation<D> 
         density: exp.fluid.density,
         viscosity: exp.fluid.viscosity,
     };
-    let mut sim = Simulation::new(domain, pos, l0, exp.kernel.h_over_dx * l0, fluid, exp.solver.clone(), forces);
+    let mut sim = Simulation::new(
+        domain,
+        pos,
+        l0,
+        exp.kernel.h_over_dx * l0,
+        fluid,
+        exp.solver.clone(),
+        forces,
+    );
     // A response faster than 1000× the inertial bound A/(ρω) is no longer physics.
     sim.speed_limit = 1e3 * exp.saos.amplitude / (exp.fluid.density * omega);
     sim
@@ -73,10 +81,14 @@ pub fn build<const D: usize>(exp: &SaosExperiment, omega: f64) -> Simulation<D> 
 
 /// Projected amplitude V = Σ v_x sin(l y) / Σ sin²(l y) (length/time).
 pub fn projected_amplitude<const D: usize>(sim: &Simulation<D>, wavenumber: f64) -> f64 {
-    let (num, den) = sim.pos.iter().zip(&sim.vel).fold((0.0, 0.0), |(a, b), (r, u)| {
-        let s = (wavenumber * r[1]).sin();
-        (a + u[0] * s, b + s * s)
-    });
+    let (num, den) = sim
+        .pos
+        .iter()
+        .zip(&sim.vel)
+        .fold((0.0, 0.0), |(a, b), (r, u)| {
+            let s = (wavenumber * r[1]).sin();
+            (a + u[0] * s, b + s * s)
+        });
     num / den
 }
 
@@ -115,7 +127,9 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, progress: Progress<
     let mut k = 0usize;
     let result = loop {
         let limit = exp.solver.dt.unwrap_or_else(|| sim.limits(u_est).min());
-        let mut remaining = cfg.min_steps_per_period.max((period / limit).ceil() as usize);
+        let mut remaining = cfg
+            .min_steps_per_period
+            .max((period / limit).ceil() as usize);
         let t_end = (k + 1) as f64 * period;
         let (mut tp, mut vp) = (Vec::new(), Vec::new());
         let mut u_peak = 0.0f64;
@@ -166,7 +180,10 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, progress: Progress<
             let change = previous.map(|p| (fit.v0 - p.v0).hypot(fit.w0 - p.w0) / fit.magnitude());
             let settled = change.is_some_and(|c| c <= cfg.steady_tolerance);
             if std::env::var_os("RHEO_TRACE").is_some() {
-                eprintln!("omega {omega} period {k}: v0 {:.6e} w0 {:.6e} change {change:?}", fit.v0, fit.w0);
+                eprintln!(
+                    "omega {omega} period {k}: v0 {:.6e} w0 {:.6e} change {change:?}",
+                    fit.v0, fit.w0
+                );
             }
             previous = Some(fit);
             if k >= cfg.transient_periods.max(1) && (settled || k >= cfg.max_transient_periods) {

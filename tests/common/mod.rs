@@ -33,9 +33,22 @@ pub fn cloud<const D: usize>(n: usize, h_over_dx: f64, eta2_over_h2: f64, jitter
     }
     let kernel = WendlandC4::<D>::new(h_over_dx * l0);
     let mut pairs = Pairs::default();
-    build_pairs(&domain, &kernel, eta2_over_h2 * kernel.h * kernel.h, &pos, &mut pairs);
+    build_pairs(
+        &domain,
+        &kernel,
+        eta2_over_h2 * kernel.h * kernel.h,
+        &pos,
+        &mut pairs,
+    );
     let volume = domain.volume() / pos.len() as f64;
-    Cloud { domain, pos, l0, volume, kernel, pairs }
+    Cloud {
+        domain,
+        pos,
+        l0,
+        volume,
+        kernel,
+        pairs,
+    }
 }
 
 /// Relative L2 error ‖a − b‖ / ‖b‖.

@@ -1,0 +1,175 @@
+//! Bad input is refused before any simulation, naming the field; a run that blows up is marked
+//! failed while the rest of the sweep is computed.
+
+use std::path::Path;
+use std::process::Command;
+
+const GOOD: &str = r#"{
+  "name": "bad-input",
+  "dimension": 2,
+  "fluid": { "density": 1.0, "viscosity": 0.1 },
+  "box": { "length": [1.0, 1.0], "particles": [16, 16] },
+  "saos": { "amplitude": 0.5, "omega": [1.0, 3.0], "periods": 2, "transient_periods": 1 }
+}"#;
+
+/// Run `rheo sweep` on `text`; returns (exit code, stderr, whether an output folder appeared).
+fn sweep(text: &str) -> (i32, String, bool) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("e.json");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_rheo"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        Path::new(&out).exists(),
+    )
+}
+
+fn refused(text: &str, field: &str, reason: &str) {
+    let (code, err, started) = sweep(text);
+    assert_eq!(code, 2, "expected refusal, got exit {code}: {err}");
+    assert!(
+        err.contains(field),
+        "message does not name `{field}`: {err}"
+    );
+    assert!(
+        err.contains(reason),
+        "message does not say `{reason}`: {err}"
+    );
+    assert!(!started, "an output folder was created before refusing");
+}
+
+#[test]
+fn negative_viscosity_is_refused() {
+    refused(
+        &GOOD.replace("\"viscosity\": 0.1", "\"viscosity\": -0.1"),
+        "fluid.viscosity",
+        "negative",
+    );
+}
+
+#[test]
+fn zero_and_negative_frequencies_are_refused() {
+    refused(
+        &GOOD.replace("[1.0, 3.0]", "[1.0, 0.0]"),
+        "saos.omega[1]",
+        "positive",
+    );
+    refused(
+        &GOOD.replace("[1.0, 3.0]", "[-2.0]"),
+        "saos.omega[0]",
+        "negative",
+    );
+    refused(
+        &GOOD.replace("[1.0, 3.0]", r#"{"from": 0, "to": 10, "points": 3}"#),
+        "saos.omega.from",
+        "positive",
+    );
+}
+
+#[test]
+fn zero_particles_are_refused() {
+    refused(
+        &GOOD.replace("[16, 16]", "[16, 0]"),
+        "box.particles[1]",
+        "at least 1",
+    );
+}
+
+#[test]
+fn a_box_too_small_for_the_kernel_is_refused() {
+    refused(
+        &GOOD
+            .replace("[16, 16]", "[5, 5]")
+            .replace("[1.0, 1.0]", "[0.2, 0.2]"),
+        "box.length[0]",
+        "half the box",
+    );
+}
+
+#[test]
+fn unknown_fields_are_refused_with_their_path() {
+    refused(
+        &GOOD.replace("\"density\": 1.0", "\"density\": 1.0, \"viscosty\": 2"),
+        "fluid",
+        "unknown field `viscosty`",
+    );
+    refused(
+        &GOOD.replace("\"name\"", "\"colour\": 1, \"name\""),
+        "colour",
+        "unknown field",
+    );
+}
+
+#[test]
+fn malformed_json_is_refused() {
+    refused(
+        &GOOD.replace("\"periods\": 2,", "\"periods\": 2"),
+        "saos",
+        "malformed JSON",
+    );
+}
+
+#[test]
+fn a_run_that_blows_up_is_marked_failed_and_the_sweep_goes_on() {
+    // Explicit viscosity with Δt = 0.05, far above the viscous limit (≈ 5e-3 here) at ω = 1;
+    // at ω = 500 the 64 steps per period make Δt = 2e-4, inside the limit.
+    let text = GOOD
+        .replace("[1.0, 3.0]", "[1.0, 500.0]")
+        .replace(
+            "\"transient_periods\": 1",
+            "\"transient_periods\": 1, \"max_transient_periods\": 3, \"min_steps_per_period\": 64",
+        )
+        .replace(
+            "\"name\"",
+            "\"solver\": {\"viscous_integration\": \"explicit\", \"dt\": 0.05}, \"name\"",
+        );
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("e.json");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    let o = rheo::cli::sweep::run(&file, Some(&out), true).unwrap();
+    let failed = &o.rows[0];
+    let ok = &o.rows[1];
+    let diag = failed.run.failure.clone().expect("ω = 1 must blow up");
+    println!("diagnostic: {diag}");
+    assert!(
+        diag.contains("runaway") || diag.contains("non-finite"),
+        "{diag}"
+    );
+    assert!(!failed.pass && failed.moduli.is_none());
+    assert!(
+        ok.run.failure.is_none() && ok.moduli.is_some(),
+        "{:?}",
+        ok.run.failure
+    );
+    let csv = std::fs::read_to_string(out.join("saos.csv")).unwrap();
+    assert!(csv.contains("failed") && csv.contains(",ok,"), "{csv}");
+    assert!(
+        !csv.to_lowercase().contains("nan"),
+        "NaN written into the table: {csv}"
+    );
+    // --check turns the failed row into exit code 1.
+    let status = Command::new(env!("CARGO_BIN_EXE_rheo"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--quiet",
+            "--check",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(1));
+}
