@@ -43,6 +43,21 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         steps: usize,
     },
+    /// Taylor–Green vortex benchmark: max|u| against U e^{−8π²t/Re}, with its cost.
+    TaylorGreen {
+        /// Particles per side.
+        #[arg(long, default_value_t = 100)]
+        n: usize,
+        /// Reynolds number UL/ν.
+        #[arg(long, default_value_t = 100.0)]
+        re: f64,
+        /// End time.
+        #[arg(long, default_value_t = 0.5)]
+        t_end: f64,
+        /// h / L0.
+        #[arg(long, default_value_t = 1.3)]
+        h_over_dx: f64,
+    },
 }
 
 fn main() -> ExitCode {
@@ -62,6 +77,12 @@ fn main() -> ExitCode {
             threads,
             steps,
         } => rheo::cli::bench::run(&particles, &threads, steps).map(|_| true),
+        Command::TaylorGreen {
+            n,
+            re,
+            t_end,
+            h_over_dx,
+        } => rheo::cli::taylor_green::print(n, re, t_end, h_over_dx).map(|_| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -2,3 +2,4 @@
 
 pub mod bench;
 pub mod sweep;
+pub mod taylor_green;

@@ -284,6 +284,7 @@ impl<const D: usize> Simulation<D> {
         operators::neg_laplacian_values(&w.pairs, &w.pattern, self.volume, corr, &mut w.neg_lap);
         let mut t_asm = clock.elapsed().as_secs_f64();
 
+        let clock = Instant::now();
         // Explicit forces at the mid-step time: second order for time-dependent forcing.
         w.acc.clear();
         w.acc.resize(n, Vect::<D>::zeros());
@@ -301,6 +302,7 @@ impl<const D: usize> Simulation<D> {
         self.last_accel_max = w.acc.par_iter().map(|a| a.norm()).reduce(|| 0.0, f64::max);
 
         let viscous_iterations = self.predict(dt)?;
+        let t_predict = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
         let w = &mut self.work;
@@ -392,7 +394,7 @@ impl<const D: usize> Simulation<D> {
         self.timers.neighbours += t_nb;
         self.timers.ppe_assembly += t_asm;
         self.timers.ppe_solve += t_solve;
-        self.timers.rest += t_rest;
+        self.timers.rest += t_rest + t_predict;
         self.check(dt, u_max, max_disp)?;
         Ok(StepReport {
             dt,

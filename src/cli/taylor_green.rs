@@ -1,0 +1,82 @@
+//! `rheo taylor-green`: the Taylor–Green vortex benchmark other SPH codes publish (Re = 100,
+//! 100×100 particles, t = 0.5), with its cost and its error against U e^{−8π²t/Re}.
+
+use crate::engine::domain::{PeriodicBox, Vect};
+use crate::engine::isph::{Fluid, Simulation};
+use crate::engine::settings::SolverSettings;
+use crate::scenes::{lattice::lattice, taylor_green};
+use anyhow::Result;
+use std::time::Instant;
+
+/// Result of one Taylor–Green run.
+#[derive(Clone, Copy, Debug)]
+pub struct TaylorGreenResult {
+    /// Particles.
+    pub particles: usize,
+    /// Steps.
+    pub steps: usize,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// max|u| at the end (length/time).
+    pub u_max: f64,
+    /// U e^{bt} at the end (length/time).
+    pub u_exact: f64,
+    /// Mean PPE iterations.
+    pub ppe_iterations: f64,
+}
+
+/// Run the vortex in the unit box at Reynolds number `re` (U = 1, L = 1) to `t_end`.
+pub fn run(
+    n: usize,
+    re: f64,
+    t_end: f64,
+    h_over_dx: f64,
+    settings: SolverSettings,
+) -> Result<TaylorGreenResult> {
+    let domain = PeriodicBox::new(Vect::<2>::new(1.0, 1.0));
+    let (pos, l0) = lattice(&domain, [n, n]);
+    let nu = 1.0 / re;
+    let fluid = Fluid {
+        density: 1.0,
+        viscosity: nu,
+    };
+    let mut sim = Simulation::new(domain, pos, l0, h_over_dx * l0, fluid, settings, vec![]);
+    sim.speed_limit = 10.0;
+    sim.vel = sim
+        .pos
+        .iter()
+        .map(|r| taylor_green::velocity(r, 1.0, 1.0))
+        .collect();
+    let clock = Instant::now();
+    while sim.t < t_end * (1.0 - 1e-12) {
+        let dt = sim.limits(1.0).min().min(t_end - sim.t);
+        sim.step(dt)?;
+    }
+    Ok(TaylorGreenResult {
+        particles: sim.len(),
+        steps: sim.steps,
+        wall_s: clock.elapsed().as_secs_f64(),
+        u_max: sim.u_max(),
+        u_exact: (taylor_green::decay_rate(nu, 1.0) * sim.t).exp(),
+        ppe_iterations: sim.ppe_iterations_total as f64 / sim.steps.max(1) as f64,
+    })
+}
+
+/// Print the benchmark line.
+pub fn print(n: usize, re: f64, t_end: f64, h_over_dx: f64) -> Result<()> {
+    let r = run(n, re, t_end, h_over_dx, SolverSettings::default())?;
+    println!("| Re | particles | h/L0 | t | steps | wall s | µs/particle-step | PPE iterations | max|u| | exact | error |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!(
+        "| {re} | {} | {h_over_dx} | {t_end} | {} | {:.1} | {:.2} | {:.1} | {:.5} | {:.5} | {:+.3}% |",
+        r.particles,
+        r.steps,
+        r.wall_s,
+        r.wall_s * 1e6 / (r.particles * r.steps) as f64,
+        r.ppe_iterations,
+        r.u_max,
+        r.u_exact,
+        100.0 * (r.u_max / r.u_exact - 1.0)
+    );
+    Ok(())
+}
