@@ -42,6 +42,9 @@ enum Command {
         /// Steps timed per case (after warm-up).
         #[arg(long, default_value_t = 20)]
         steps: usize,
+        /// PPE preconditioner: ic0, ict or jacobi.
+        #[arg(long, default_value = "ict")]
+        preconditioner: String,
     },
     /// Taylor–Green vortex benchmark: max|u| against U e^{−8π²t/Re}, with its cost.
     TaylorGreen {
@@ -76,7 +79,11 @@ fn main() -> ExitCode {
             particles,
             threads,
             steps,
-        } => rheo::cli::bench::run(&particles, &threads, steps).map(|_| true),
+            preconditioner,
+        } => serde_json::from_value(serde_json::Value::String(preconditioner))
+            .map_err(|e| anyhow::anyhow!("--preconditioner: {e}"))
+            .and_then(|p| rheo::cli::bench::run(&particles, &threads, steps, p))
+            .map(|_| true),
         Command::TaylorGreen {
             n,
             re,

@@ -6,7 +6,7 @@ use rheo::engine::domain::Vect;
 use rheo::engine::operators::{
     divergence, laplacian_correction, neg_laplacian_values, pressure_gradient,
 };
-use rheo::engine::ppe::solve_periodic;
+use rheo::engine::ppe::{solve_periodic, PpeWorkspace};
 use rheo::engine::settings::{GradientForm, SolverSettings};
 use rheo::engine::sparse::{Pattern, SymOp};
 use std::f64::consts::PI;
@@ -181,11 +181,9 @@ fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
     // An inconsistent constant in the right-hand side must be projected out, not break the solve.
     rhs.iter_mut().for_each(|b| *b += 0.25);
     let settings = SolverSettings::default();
-    let (mut p, mut sys, mut x) = (vec![0.0; target.len()], Vec::new(), Vec::new());
-    let stats = solve_periodic(
-        &pattern, &val, &mut rhs, &mut p, &mut sys, &mut x, &settings,
-    )
-    .unwrap();
+    let mut p = vec![0.0; target.len()];
+    let mut ws = PpeWorkspace::default();
+    let stats = solve_periodic(&pattern, &val, &mut rhs, &mut p, &mut ws, &settings).unwrap();
     let mean = target.iter().sum::<f64>() / target.len() as f64;
     let shifted: Vec<f64> = target.iter().map(|t| t - mean).collect();
     let e = rel_l2(&p, &shifted);

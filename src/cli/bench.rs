@@ -2,6 +2,7 @@
 
 use crate::config::{self, SaosExperiment};
 use crate::engine::isph::Timers;
+use crate::engine::linear_solve::Preconditioner;
 use crate::protocols::saos;
 use anyhow::{Context, Result};
 use std::time::Instant;
@@ -35,8 +36,14 @@ pub struct BenchCase {
 
 /// Time `steps` steps of the SAOS box with side `n` on `threads` threads, after a warm-up that
 /// lets the shear flow develop.
-pub fn measure(n: usize, threads: usize, steps: usize) -> Result<BenchCase> {
-    let exp = bench_experiment(n);
+pub fn measure(
+    n: usize,
+    threads: usize,
+    steps: usize,
+    precond: Preconditioner,
+) -> Result<BenchCase> {
+    let mut exp = bench_experiment(n);
+    exp.solver.preconditioner = precond;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -66,14 +73,20 @@ pub fn measure(n: usize, threads: usize, steps: usize) -> Result<BenchCase> {
 }
 
 /// Run the benchmark table and print it (Markdown).
-pub fn run(particles: &[usize], threads: &[usize], steps: usize) -> Result<()> {
+pub fn run(
+    particles: &[usize],
+    threads: &[usize],
+    steps: usize,
+    precond: Preconditioner,
+) -> Result<()> {
+    println!("PPE preconditioner: {precond:?}, tolerance 1e-8\n");
     println!("| particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | rest | PPE iterations | speed-up |");
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &p in particles {
         let n = (p as f64).sqrt().round() as usize;
         let mut base = None;
         for &t in threads {
-            let c = measure(n, t, steps)?;
+            let c = measure(n, t, steps, precond)?;
             let ps = (c.particles * c.steps) as f64;
             let us = |x: f64| x * 1e6 / ps;
             let total = us(c.wall_s);

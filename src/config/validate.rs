@@ -37,6 +37,12 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
     if s.ppe_max_iterations == 0 {
         return refuse("solver.ppe_max_iterations", "must be at least 1");
     }
+    if s.preconditioner_refresh == 0 {
+        return refuse(
+            "solver.preconditioner_refresh",
+            "must be at least 1 (1 rebuilds every step)",
+        );
+    }
     if !(s.eta2_over_h2.is_finite() && (0.0..1.0).contains(&s.eta2_over_h2)) {
         return refuse(
             "solver.eta2_over_h2",

@@ -168,6 +168,7 @@ struct Work<const D: usize> {
     grad_p: Vec<Vect<D>>,
     shift: Vec<Vect<D>>,
     grad_u: Vec<SMatrix<f64, D, D>>,
+    ppe: ppe::PpeWorkspace,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -320,8 +321,7 @@ impl<const D: usize> Simulation<D> {
             &w.neg_lap,
             &mut w.rhs,
             &mut self.pressure,
-            &mut w.sys,
-            &mut w.x,
+            &mut w.ppe,
             &self.settings,
         )
         .map_err(|e| Breakdown::SolveFailed {

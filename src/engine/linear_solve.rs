@@ -7,7 +7,7 @@ use faer::matrix_free::conjugate_gradient::{
 };
 use faer::matrix_free::Precond;
 use faer::{MatMut, MatRef, Par};
-use faer_precond::{Ic0, JacobiPrecond};
+use faer_precond::{Ic0, Ict, JacobiPrecond};
 use serde::{Deserialize, Serialize};
 
 /// Preconditioner for the conjugate-gradient solves.
@@ -18,6 +18,9 @@ pub enum Preconditioner {
     Jacobi,
     /// Zero-fill incomplete Cholesky: fewer iterations, sequential triangular solves.
     Ic0,
+    /// Threshold incomplete Cholesky (drop tolerance 1e-3, fill up to 5× the pattern): fewer
+    /// iterations than IC(0) at a costlier factorisation.
+    Ict,
 }
 
 /// What a solve cost and reached.
@@ -38,6 +41,124 @@ pub struct SolveFailure {
     pub rel_residual: f64,
 }
 
+/// A factorised preconditioner kept across steps. Particle indices are stable, so a factor of a
+/// recent matrix stays a good (SPD) preconditioner for the current one even when the neighbour
+/// pattern has changed; it is rebuilt every `refresh` solves, or sooner when the iteration count
+/// shows it has gone stale.
+#[derive(Default)]
+pub struct CachedPreconditioner {
+    factor: Option<Factor>,
+    age: usize,
+    fresh_iterations: usize,
+}
+
+enum Factor {
+    Ic0(Ic0<usize, f64>),
+    Ict(Ict<usize, f64>),
+    Jacobi(JacobiPrecond<f64>),
+}
+
+impl std::fmt::Debug for CachedPreconditioner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "CachedPreconditioner {{ age: {} }}", self.age)
+    }
+}
+
+impl Factor {
+    fn build(kind: Preconditioner, pattern: &Pattern, val: &[f64]) -> Self {
+        let a = pattern.as_faer(val);
+        // Incomplete factorisations can break down on matrices that are not M-matrices:
+        // fall back to Jacobi rather than fail.
+        match kind {
+            Preconditioner::Ic0 => Ic0::try_new(a)
+                .map(Factor::Ic0)
+                .unwrap_or_else(|_| Factor::Jacobi(jacobi(pattern, val))),
+            Preconditioner::Ict => Ict::try_new(a)
+                .map(Factor::Ict)
+                .unwrap_or_else(|_| Factor::Jacobi(jacobi(pattern, val))),
+            Preconditioner::Jacobi => Factor::Jacobi(jacobi(pattern, val)),
+        }
+    }
+
+    fn run(
+        &self,
+        op: SymOp<'_>,
+        rhs: &[f64],
+        x: &mut [f64],
+        k: usize,
+        tol: f64,
+        it: usize,
+    ) -> Result<SolveStats, SolveFailure> {
+        match self {
+            Factor::Ic0(m) => run(op, m, rhs, x, k, tol, it),
+            Factor::Ict(m) => run(op, m, rhs, x, k, tol, it),
+            Factor::Jacobi(m) => run(op, m, rhs, x, k, tol, it),
+        }
+    }
+}
+
+impl CachedPreconditioner {
+    /// Solve A x = b (one column) reusing the cached factor while it is at most `refresh` solves
+    /// old; Jacobi is always rebuilt (it costs nothing).
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        pattern: &Pattern,
+        val: &[f64],
+        kind: Preconditioner,
+        refresh: usize,
+        rhs: &[f64],
+        x: &mut [f64],
+        rel_tol: f64,
+        max_iters: usize,
+    ) -> Result<SolveStats, SolveFailure> {
+        let op = SymOp { pattern, val };
+        let stale = self.age >= refresh.max(1) || kind == Preconditioner::Jacobi;
+        if self.factor.is_none() || stale {
+            return self.rebuild_and_run(kind, op, rhs, x, rel_tol, max_iters);
+        }
+        self.age += 1;
+        let guess = x.to_vec();
+        match self
+            .factor
+            .as_ref()
+            .expect("factor present")
+            .run(op, rhs, x, 1, rel_tol, max_iters)
+        {
+            Ok(s) => {
+                // Many more iterations than right after a rebuild: refresh on the next solve.
+                if s.iterations > 2 * self.fresh_iterations + 5 {
+                    self.age = refresh;
+                }
+                Ok(s)
+            }
+            Err(_) => {
+                x.copy_from_slice(&guess);
+                self.rebuild_and_run(kind, op, rhs, x, rel_tol, max_iters)
+            }
+        }
+    }
+
+    fn rebuild_and_run(
+        &mut self,
+        kind: Preconditioner,
+        op: SymOp<'_>,
+        rhs: &[f64],
+        x: &mut [f64],
+        rel_tol: f64,
+        max_iters: usize,
+    ) -> Result<SolveStats, SolveFailure> {
+        let f = Factor::build(kind, op.pattern, op.val);
+        let r = f.run(op, rhs, x, 1, rel_tol, max_iters);
+        self.factor = Some(f);
+        self.age = 1;
+        if let Ok(s) = &r {
+            self.fresh_iterations = s.iterations;
+        }
+        r
+    }
+}
+
 /// Solve A X = B for `k` columns stored column-major in `rhs` and `x` (x holds the initial guess).
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
@@ -55,6 +176,10 @@ pub fn solve(
         Preconditioner::Ic0 => match Ic0::try_new(pattern.as_faer(val)) {
             Ok(m) => run(op, &m, rhs, x, k, rel_tol, max_iters),
             // IC(0) can break down on matrices that are not M-matrices: fall back rather than fail.
+            Err(_) => run(op, &jacobi(pattern, val), rhs, x, k, rel_tol, max_iters),
+        },
+        Preconditioner::Ict => match Ict::try_new(pattern.as_faer(val)) {
+            Ok(m) => run(op, &m, rhs, x, k, rel_tol, max_iters),
             Err(_) => run(op, &jacobi(pattern, val), rhs, x, k, rel_tol, max_iters),
         },
         Preconditioner::Jacobi => run(op, &jacobi(pattern, val), rhs, x, k, rel_tol, max_iters),

@@ -4,21 +4,29 @@
 //! solvability condition) and particle 0 is pinned to make the matrix definite; the solution is
 //! then shifted to zero mean.
 
-use super::linear_solve::{self, SolveFailure, SolveStats};
+use super::linear_solve::{CachedPreconditioner, SolveFailure, SolveStats};
 use super::settings::SolverSettings;
 use super::sparse::Pattern;
 
+/// Scratch of the PPE solve, kept between steps (the preconditioner's factor lives here).
+#[derive(Debug, Default)]
+pub struct PpeWorkspace {
+    sys: Vec<f64>,
+    x: Vec<f64>,
+    precond: CachedPreconditioner,
+}
+
 /// Solve (−∇²) p = rhs with `neg_lap` on `pattern`; `p` holds the warm start and receives the
-/// mean-free solution. `rhs` is modified (made mean-free); `sys` and `x` are scratch.
+/// mean-free solution. `rhs` is modified (made mean-free).
 pub fn solve_periodic(
     pattern: &Pattern,
     neg_lap: &[f64],
     rhs: &mut [f64],
     p: &mut [f64],
-    sys: &mut Vec<f64>,
-    x: &mut Vec<f64>,
+    ws: &mut PpeWorkspace,
     settings: &SolverSettings,
 ) -> Result<SolveStats, SolveFailure> {
+    let PpeWorkspace { sys, x, precond } = ws;
     let n = rhs.len();
     let mean = rhs.iter().sum::<f64>() / n as f64;
     rhs.iter_mut().for_each(|b| *b -= mean);
@@ -29,13 +37,13 @@ pub fn solve_periodic(
     let p0 = p[0];
     x.clear();
     x.extend(p.iter().map(|v| v - p0));
-    let stats = linear_solve::solve(
+    let stats = precond.solve(
         pattern,
         sys,
         settings.preconditioner,
+        settings.preconditioner_refresh,
         rhs,
         x,
-        1,
         settings.ppe_tolerance,
         settings.ppe_max_iterations,
     )?;

@@ -57,6 +57,8 @@ pub struct SolverSettings {
     pub ppe_max_iterations: usize,
     /// Preconditioner of the PPE (and viscous) solves.
     pub preconditioner: Preconditioner,
+    /// Rebuild the PPE preconditioner's factorisation every this many steps (1 = every step).
+    pub preconditioner_refresh: usize,
     /// Pressure-gradient form.
     pub pressure_gradient: GradientForm,
     /// Renormalise the Laplacian by its discrete second moment (removes the lattice bias).
@@ -82,7 +84,8 @@ impl Default for SolverSettings {
         Self {
             ppe_tolerance: 1e-8,
             ppe_max_iterations: 2000,
-            preconditioner: Preconditioner::Ic0,
+            preconditioner: Preconditioner::Ict,
+            preconditioner_refresh: 10,
             pressure_gradient: GradientForm::Difference,
             laplacian_correction: true,
             eta2_over_h2: 0.01,
