@@ -50,6 +50,8 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(230, 159, 0),
 ];
 
+/// Axis range covering the positive finite values, widened to whole decades so that a log axis
+/// always carries labelled ticks.
 fn padded_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = vals
         .filter(|v| v.is_finite() && *v > 0.0)
@@ -57,10 +59,9 @@ fn padded_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.1, 10.0);
     }
-    if hi <= lo * 1.0001 {
-        return (lo / 2.0, hi * 2.0);
-    }
-    (lo / 1.5, hi * 1.5)
+    let lo = 10f64.powf((lo / 1.2).log10().floor());
+    let hi = 10f64.powf((hi * 1.2).log10().ceil());
+    (lo, hi)
 }
 
 fn draw<DB: DrawingBackend>(
@@ -85,6 +86,10 @@ where
         .configure_mesh()
         .x_desc(&c.x_label)
         .y_desc(&c.y_label)
+        .x_labels(8)
+        .y_labels(8)
+        .x_label_formatter(&|v| format!("{v}"))
+        .y_label_formatter(&|v| format!("{v:.1e}"))
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .draw()

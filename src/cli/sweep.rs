@@ -158,6 +158,11 @@ fn write_plot(exp: &SaosExperiment, rows: &[SweepRow], dir: &Path) -> Result<()>
     let (w_lo, w_hi) = rows.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
         (a.min(r.run.omega), b.max(r.run.omega))
     });
+    let (w_lo, w_hi) = if w_hi > w_lo {
+        (w_lo, w_hi)
+    } else {
+        (w_lo / 2.0, w_hi * 2.0)
+    };
     let line: Vec<(f64, f64)> = (0..=40)
         .map(|k| {
             let w = w_lo * (w_hi / w_lo).powf(k as f64 / 40.0);
