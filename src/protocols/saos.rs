@@ -130,6 +130,14 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, progress: Progress<
         let mut remaining = cfg
             .min_steps_per_period
             .max((period / limit).ceil() as usize);
+        // Measured periods keep one step count (uniform samples for the FFT) unless the flow
+        // demands clearly more: u_est already carries a 10% margin and the halving guard below
+        // still protects the step.
+        if let Some(n) = measured_steps {
+            if remaining * 4 <= n * 5 {
+                remaining = n;
+            }
+        }
         let t_end = (k + 1) as f64 * period;
         let (mut tp, mut vp) = (Vec::new(), Vec::new());
         let mut u_peak = 0.0f64;
