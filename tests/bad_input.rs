@@ -1,7 +1,7 @@
 //! Bad input is refused before any simulation, naming the field; a run that blows up is marked
 //! failed while the rest of the sweep is computed.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const GOOD: &str = r#"{
@@ -12,13 +12,18 @@ const GOOD: &str = r#"{
   "saos": { "amplitude": 0.5, "omega": [1.0, 3.0], "periods": 2, "transient_periods": 1 }
 }"#;
 
-/// Run `rheo sweep` on `text`; returns (exit code, stderr, whether an output folder appeared).
-fn sweep(text: &str) -> (i32, String, bool) {
+/// Write `text` as an experiment file in a fresh folder; returns (folder, file, output folder).
+fn experiment(text: &str) -> (tempfile::TempDir, PathBuf, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("e.json");
     std::fs::write(&file, text).unwrap();
     let out = dir.path().join("out");
-    let o = Command::new(env!("CARGO_BIN_EXE_rheo"))
+    (dir, file, out)
+}
+
+/// `rheo sweep FILE --quiet --out OUT [extra]`.
+fn rheo_sweep(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rheo"))
         .args([
             "sweep",
             file.to_str().unwrap(),
@@ -26,12 +31,19 @@ fn sweep(text: &str) -> (i32, String, bool) {
             "--out",
             out.to_str().unwrap(),
         ])
+        .args(extra)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+/// Run `rheo sweep` on `text`; returns (exit code, stderr, whether an output folder appeared).
+fn sweep(text: &str) -> (i32, String, bool) {
+    let (_dir, file, out) = experiment(text);
+    let o = rheo_sweep(&file, &out, &[]);
     (
         o.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&o.stderr).into_owned(),
-        Path::new(&out).exists(),
+        out.exists(),
     )
 }
 
@@ -134,10 +146,7 @@ fn a_run_that_blows_up_is_marked_failed_and_the_sweep_goes_on() {
             "\"name\"",
             "\"solver\": {\"viscous_integration\": \"explicit\", \"dt\": 0.05}, \"name\"",
         );
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("e.json");
-    std::fs::write(&file, text).unwrap();
-    let out = dir.path().join("out");
+    let (_dir, file, out) = experiment(&text);
     let o = rheo::cli::sweep::run(&file, Some(&out), true).unwrap();
     let failed = &o.rows[0];
     let ok = &o.rows[1];
@@ -160,16 +169,6 @@ fn a_run_that_blows_up_is_marked_failed_and_the_sweep_goes_on() {
         "NaN written into the table: {csv}"
     );
     // --check turns the failed row into exit code 1.
-    let status = Command::new(env!("CARGO_BIN_EXE_rheo"))
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "--quiet",
-            "--check",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .status()
-        .unwrap();
+    let status = rheo_sweep(&file, &out, &["--check"]).status;
     assert_eq!(status.code(), Some(1));
 }

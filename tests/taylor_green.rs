@@ -1,9 +1,7 @@
 //! Taylor–Green vortex: kinetic-energy decay rate against the exact 2b = −16π²ν (1×1 periodic box).
 
-use rheo::engine::domain::{PeriodicBox, Vect};
-use rheo::engine::isph::{Fluid, Simulation};
 use rheo::engine::settings::SolverSettings;
-use rheo::scenes::{lattice::lattice, taylor_green};
+use rheo::scenes::taylor_green;
 
 /// Least-squares slope of ln E(t): the measured energy decay rate (1/time).
 fn decay_rate(samples: &[(f64, f64)]) -> f64 {
@@ -19,31 +17,10 @@ fn decay_rate(samples: &[(f64, f64)]) -> f64 {
 }
 
 fn run(re: f64, n: usize) -> (f64, f64) {
-    let domain = PeriodicBox::new(Vect::<2>::new(1.0, 1.0));
-    let (pos, l0) = lattice(&domain, [n, n]);
-    let nu = 1.0 / re;
-    let fluid = Fluid {
-        density: 1.0,
-        viscosity: nu,
-    };
     // h = 1.5 L0 (28 neighbours). Measured with this code at 64², Re = 100: h = 1.3 L0 decays
     // 4.3% too fast, 1.5 L0 0.6%, 2.0 L0 9.8% too slow (particle noise energy); see README.
-    let mut sim = Simulation::new(
-        domain,
-        pos,
-        l0,
-        1.5 * l0,
-        fluid,
-        SolverSettings::default(),
-        vec![],
-    );
-    sim.speed_limit = 10.0;
-    let vel: Vec<_> = sim
-        .pos
-        .iter()
-        .map(|r| taylor_green::velocity(r, 1.0, 1.0))
-        .collect();
-    sim.vel = vel;
+    let mut sim = taylor_green::simulation(n, re, 1.5, SolverSettings::default());
+    let nu = 1.0 / re;
     let e0 = sim.kinetic_energy();
     let mut samples = vec![(0.0, e0)];
     while sim.kinetic_energy() > 0.5 * e0 {

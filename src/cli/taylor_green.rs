@@ -1,10 +1,8 @@
 //! `rheo taylor-green`: the Taylor–Green vortex benchmark other SPH codes publish (Re = 100,
 //! 100×100 particles, t = 0.5), with its cost and its error against U e^{−8π²t/Re}.
 
-use crate::engine::domain::{PeriodicBox, Vect};
-use crate::engine::isph::{Fluid, Simulation};
 use crate::engine::settings::SolverSettings;
-use crate::scenes::{lattice::lattice, taylor_green};
+use crate::scenes::taylor_green;
 use anyhow::Result;
 use std::time::Instant;
 
@@ -33,20 +31,8 @@ pub fn run(
     h_over_dx: f64,
     settings: SolverSettings,
 ) -> Result<TaylorGreenResult> {
-    let domain = PeriodicBox::new(Vect::<2>::new(1.0, 1.0));
-    let (pos, l0) = lattice(&domain, [n, n]);
     let nu = 1.0 / re;
-    let fluid = Fluid {
-        density: 1.0,
-        viscosity: nu,
-    };
-    let mut sim = Simulation::new(domain, pos, l0, h_over_dx * l0, fluid, settings, vec![]);
-    sim.speed_limit = 10.0;
-    sim.vel = sim
-        .pos
-        .iter()
-        .map(|r| taylor_green::velocity(r, 1.0, 1.0))
-        .collect();
+    let mut sim = taylor_green::simulation(n, re, h_over_dx, settings);
     let clock = Instant::now();
     while sim.t < t_end * (1.0 - 1e-12) {
         let dt = sim.limits(1.0).min().min(t_end - sim.t);

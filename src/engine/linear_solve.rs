@@ -159,7 +159,8 @@ impl CachedPreconditioner {
     }
 }
 
-/// Solve A X = B for `k` columns stored column-major in `rhs` and `x` (x holds the initial guess).
+/// Solve A X = B for `k` columns stored column-major in `rhs` and `x` (x holds the initial guess),
+/// with a preconditioner built for this matrix.
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     pattern: &Pattern,
@@ -171,19 +172,7 @@ pub fn solve(
     rel_tol: f64,
     max_iters: usize,
 ) -> Result<SolveStats, SolveFailure> {
-    let op = SymOp { pattern, val };
-    match precond {
-        Preconditioner::Ic0 => match Ic0::try_new(pattern.as_faer(val)) {
-            Ok(m) => run(op, &m, rhs, x, k, rel_tol, max_iters),
-            // IC(0) can break down on matrices that are not M-matrices: fall back rather than fail.
-            Err(_) => run(op, &jacobi(pattern, val), rhs, x, k, rel_tol, max_iters),
-        },
-        Preconditioner::Ict => match Ict::try_new(pattern.as_faer(val)) {
-            Ok(m) => run(op, &m, rhs, x, k, rel_tol, max_iters),
-            Err(_) => run(op, &jacobi(pattern, val), rhs, x, k, rel_tol, max_iters),
-        },
-        Preconditioner::Jacobi => run(op, &jacobi(pattern, val), rhs, x, k, rel_tol, max_iters),
-    }
+    Factor::build(precond, pattern, val).run(SymOp { pattern, val }, rhs, x, k, rel_tol, max_iters)
 }
 
 fn jacobi(pattern: &Pattern, val: &[f64]) -> JacobiPrecond<f64> {

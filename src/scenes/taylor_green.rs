@@ -1,6 +1,9 @@
 //! Taylor–Green vortex in the unit periodic square (physics.md, "Taylor–Green vortex").
 
-use crate::engine::domain::Vect;
+use crate::engine::domain::{PeriodicBox, Vect};
+use crate::engine::isph::{Fluid, Simulation};
+use crate::engine::settings::SolverSettings;
+use crate::scenes::lattice::lattice;
 use std::f64::consts::PI;
 
 /// Velocity of the vortex with peak speed `u0` (length/time) at `r` in a box of side `l`, t = 0.
@@ -16,4 +19,19 @@ pub fn velocity(r: &Vect<2>, u0: f64, l: f64) -> Vect<2> {
 pub fn decay_rate(nu: f64, l: f64) -> f64 {
     let k = 2.0 * PI / l;
     -2.0 * k * k * nu
+}
+
+/// The vortex with U = 1 in the unit box at Reynolds number `re` on an n×n lattice, h = h_over_dx·L0.
+pub fn simulation(n: usize, re: f64, h_over_dx: f64, settings: SolverSettings) -> Simulation<2> {
+    let domain = PeriodicBox::new(Vect::<2>::new(1.0, 1.0));
+    let (pos, l0) = lattice(&domain, [n, n]);
+    let fluid = Fluid {
+        density: 1.0,
+        viscosity: 1.0 / re,
+    };
+    let mut sim = Simulation::new(domain, pos, l0, h_over_dx * l0, fluid, settings, vec![]);
+    // The flow only decays: ten times its initial peak speed is a runaway.
+    sim.speed_limit = 10.0;
+    sim.vel = sim.pos.iter().map(|r| velocity(r, 1.0, 1.0)).collect();
+    sim
 }
