@@ -431,7 +431,9 @@ impl<const D: usize> Simulation<D> {
         match self.settings.viscous_integration {
             ViscousIntegration::Explicit => {
                 // Heun: a1 = ν∇²u^n + a, ũ = u^n + Δt a1, u* = u^n + Δt (a1 + ν∇²ũ + a)/2.
-                let mut lap_tilde = vec![0.0; n * D];
+                // w.x is free until the PPE: it holds −∇²ũ.
+                w.x.resize(n * D, 0.0);
+                let lap_tilde = &mut w.x;
                 for c in 0..D {
                     for i in 0..n {
                         w.col[i] = self.vel[i][c] + dt * (-nu * w.rhs[c * n + i] + w.acc[i][c]);
