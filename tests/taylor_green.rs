@@ -2,19 +2,7 @@
 
 use rheo::engine::settings::SolverSettings;
 use rheo::scenes::taylor_green;
-
-/// Least-squares slope of ln E(t): the measured energy decay rate (1/time).
-fn decay_rate(samples: &[(f64, f64)]) -> f64 {
-    let n = samples.len() as f64;
-    let (st, sy) = samples
-        .iter()
-        .fold((0.0, 0.0), |(a, b), &(t, e)| (a + t, b + e.ln()));
-    let (mt, my) = (st / n, sy / n);
-    let (num, den) = samples.iter().fold((0.0, 0.0), |(a, b), &(t, e)| {
-        (a + (t - mt) * (e.ln() - my), b + (t - mt) * (t - mt))
-    });
-    num / den
-}
+use rheo_analysis::fit::exponential_rate;
 
 fn run(re: f64, n: usize) -> (f64, f64) {
     // h = 1.5 L0 (28 neighbours). Measured with this code at 64², Re = 100: h = 1.3 L0 decays
@@ -22,14 +10,15 @@ fn run(re: f64, n: usize) -> (f64, f64) {
     let mut sim = taylor_green::simulation(n, re, 1.5, SolverSettings::default());
     let nu = 1.0 / re;
     let e0 = sim.kinetic_energy();
-    let mut samples = vec![(0.0, e0)];
+    let (mut t, mut e) = (vec![0.0], vec![e0]);
     while sim.kinetic_energy() > 0.5 * e0 {
         let dt = sim.limits(1.0).min();
         sim.step(dt).expect("Taylor–Green run stays stable");
-        samples.push((sim.t, sim.kinetic_energy()));
+        t.push(sim.t);
+        e.push(sim.kinetic_energy());
     }
     let exact = 2.0 * taylor_green::decay_rate(nu, 1.0);
-    (decay_rate(&samples), exact)
+    (exponential_rate(&t, &e).unwrap(), exact)
 }
 
 #[test]
