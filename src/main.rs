@@ -45,6 +45,9 @@ enum Command {
         /// PPE preconditioner: ic0, ict or jacobi.
         #[arg(long, default_value = "ict")]
         preconditioner: String,
+        /// Rebuild the PPE factorisation every this many steps.
+        #[arg(long, default_value_t = 10)]
+        preconditioner_refresh: usize,
     },
     /// Taylor–Green vortex benchmark: max|u| against U e^{−8π²t/Re}, with its cost.
     TaylorGreen {
@@ -80,9 +83,12 @@ fn main() -> ExitCode {
             threads,
             steps,
             preconditioner,
+            preconditioner_refresh,
         } => serde_json::from_value(serde_json::Value::String(preconditioner))
             .map_err(|e| anyhow::anyhow!("--preconditioner: {e}"))
-            .and_then(|p| rheo::cli::bench::run(&particles, &threads, steps, p))
+            .and_then(|p| {
+                rheo::cli::bench::run(&particles, &threads, steps, p, preconditioner_refresh)
+            })
             .map(|_| true),
         Command::TaylorGreen {
             n,

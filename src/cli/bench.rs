@@ -41,9 +41,11 @@ pub fn measure(
     threads: usize,
     steps: usize,
     precond: Preconditioner,
+    refresh: usize,
 ) -> Result<BenchCase> {
     let mut exp = bench_experiment(n);
     exp.solver.preconditioner = precond;
+    exp.solver.preconditioner_refresh = refresh.max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -78,15 +80,16 @@ pub fn run(
     threads: &[usize],
     steps: usize,
     precond: Preconditioner,
+    refresh: usize,
 ) -> Result<()> {
-    println!("PPE preconditioner: {precond:?}, tolerance 1e-8\n");
+    println!("PPE preconditioner: {precond:?} rebuilt every {refresh} steps, tolerance 1e-8\n");
     println!("| particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | rest | PPE iterations | speed-up |");
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &p in particles {
         let n = (p as f64).sqrt().round() as usize;
         let mut base = None;
         for &t in threads {
-            let c = measure(n, t, steps, precond)?;
+            let c = measure(n, t, steps, precond, refresh)?;
             let ps = (c.particles * c.steps) as f64;
             let us = |x: f64| x * 1e6 / ps;
             let total = us(c.wall_s);
