@@ -6,4 +6,5 @@ pub mod engine;
 pub mod output;
 pub mod physics;
 pub mod protocols;
+pub mod provenance;
 pub mod scenes;

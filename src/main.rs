@@ -68,20 +68,13 @@ enum Command {
         #[arg(long)]
         droplet_boxes: bool,
     },
-    /// Taylor–Green vortex benchmark: max|u| against U e^{−8π²t/Re}, with its cost.
+    /// Taylor–Green vortex: max|u| and L1 errors against the exact decaying vortex, with cost.
     TaylorGreen {
-        /// Particles per side.
-        #[arg(long, default_value_t = 100)]
-        n: usize,
-        /// Reynolds number UL/ν.
-        #[arg(long, default_value_t = 100.0)]
-        re: f64,
-        /// End time.
-        #[arg(long, default_value_t = 0.5)]
-        t_end: f64,
-        /// h / L0.
-        #[arg(long, default_value_t = 1.3)]
-        h_over_dx: f64,
+        /// Experiment file (JSON), e.g. experiments/taylor_green.json.
+        file: PathBuf,
+        /// Output folder (default: the file's output.folder, else reports/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -128,12 +121,12 @@ fn main() -> ExitCode {
                 rheo::cli::bench::run(&particles, &threads, steps, p, preconditioner_refresh)
             })
             .map(|_| true),
-        Command::TaylorGreen {
-            n,
-            re,
-            t_end,
-            h_over_dx,
-        } => rheo::cli::taylor_green::print(n, re, t_end, h_over_dx).map(|_| true),
+        Command::TaylorGreen { file, out } => {
+            rheo::cli::taylor_green::run(&file, out.as_deref()).map(|o| {
+                rheo::cli::taylor_green::print(&o);
+                o.run.failure.is_none()
+            })
+        }
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use rheo_analysis::droplet::{fit_inverse_radius, laplace_jump};
 use rheo_analysis::plot::{write_linear, write_particles, LinearChart, ParticlePlot, Series};
 use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
+use crate::output::summary::{self, Check, CostTotals};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -257,18 +258,48 @@ fn write_summary(o: &StaticOutcome, path: &Path) -> Result<()> {
             "sigma_error": sigma_error(s, expected),
         })
     });
-    let summary = json!({
-        "rheo_version": env!("CARGO_PKG_VERSION"),
-        "experiment_file": path.display().to_string(),
-        "config": o.exp,
-        "runs": runs,
-        "inverse_radius_fit": fit,
-        "failed": o.runs.iter().filter(|r| r.failure.is_some()).count(),
-    });
-    let f = o.dir.join("summary.json");
-    std::fs::write(&f, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("writing {}", f.display()))?;
-    Ok(())
+    // Checks need a σ to be relative to: CSF's prescribed one.
+    let mut checks = Vec::new();
+    if let Some(sigma) = expected.filter(|&s| s > 0.0) {
+        let tol = o.exp.checks.sigma_relative;
+        for r in &o.runs {
+            let mut c = Check::relative(
+                format!("Laplace: sigma = dp*R at R = {}", r.radius_nominal),
+                r.failure.is_none().then_some(r.sigma),
+                sigma,
+                tol,
+            );
+            if let Some(f) = &r.failure {
+                c = c.with_note(f.clone());
+            }
+            checks.push(c);
+        }
+        if o.runs.len() > 1 {
+            checks.push(Check::relative(
+                "Laplace: sigma from the fit p_in = p_offset + sigma/R",
+                o.fit.map(|f| f.1),
+                sigma,
+                tol,
+            ));
+        }
+    }
+    let cost = CostTotals::of(o.runs.iter().map(|r| {
+        (
+            r.cost.particles,
+            r.cost.steps,
+            r.cost.wall_s,
+            r.failure.is_some(),
+        )
+    }));
+    summary::write(
+        &o.dir,
+        "static_droplet",
+        path,
+        &o.exp,
+        &checks,
+        cost,
+        json!({ "runs": runs, "inverse_radius_fit": fit }),
+    )
 }
 
 /// Print the table: measured σ beside the expected one and the error.

@@ -7,6 +7,7 @@ use rheo_analysis::droplet::{rayleigh_omega, sigma_from_omega, viscous_damping_r
 use rheo_analysis::plot::{write_linear, LinearChart, Series};
 use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
 use serde::Serialize;
+use crate::output::summary::{self, Check, CostTotals};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -183,16 +184,51 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<OscillateOutcome> {
         dir,
     };
     write_files(&outcome)?;
-    let summary = json!({
-        "rheo_version": env!("CARGO_PKG_VERSION"),
-        "experiment_file": path.display().to_string(),
-        "config": outcome.exp,
-        "run": outcome.run,
-        "measured": outcome.measured,
-    });
-    let f = outcome.dir.join("summary.json");
-    std::fs::write(&f, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("writing {}", f.display()))?;
+    let (m, checks_cfg) = (&outcome.measured, &outcome.exp.checks);
+    let mut checks = Vec::new();
+    if let Some(t) = m.period_rayleigh {
+        checks.push(Check::relative(
+            "Rayleigh: natural period of mode 2",
+            m.period_natural,
+            t,
+            checks_cfg.period_relative,
+        ));
+    }
+    if let Some(s) = m.sigma_expected.filter(|&s| s > 0.0) {
+        checks.push(Check::relative(
+            "Rayleigh: sigma from the natural frequency",
+            m.sigma,
+            s,
+            checks_cfg.sigma_relative,
+        ));
+    }
+    if m.damping_rate_theory > 0.0 {
+        checks.push(Check::relative(
+            "Lamb: damping rate 4 nu / R^2 of mode 2",
+            m.damping_rate,
+            m.damping_rate_theory,
+            checks_cfg.damping_relative,
+        ));
+    }
+    if let Some(f) = &outcome.run.failure {
+        checks = checks.into_iter().map(|c| c.with_note(f.clone())).collect();
+    }
+    let c = &outcome.run.cost;
+    let cost = CostTotals::of([(
+        c.particles,
+        c.steps,
+        c.wall_s,
+        outcome.run.failure.is_some(),
+    )]);
+    summary::write(
+        &outcome.dir,
+        "oscillating_droplet",
+        path,
+        &outcome.exp,
+        &checks,
+        cost,
+        json!({ "run": outcome.run, "measured": outcome.measured }),
+    )?;
     Ok(outcome)
 }
 

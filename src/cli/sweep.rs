@@ -9,6 +9,7 @@ use rheo_analysis::harmonics::third_harmonic_ratio;
 use rheo_analysis::moduli::{moduli, standard_errors, Moduli, SaosSetup};
 use rheo_analysis::plot::{write_loglog, LogLogChart, Series};
 use rheo_analysis::table::{write_csv_and_parquet, write_series, Row, Value};
+use crate::output::summary::{self, Check, CostTotals};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -284,42 +285,43 @@ pub fn run(path: &Path, out: Option<&Path>, quiet: bool) -> Result<SweepOutcome>
 }
 
 fn write_summary(exp: &SaosExperiment, path: &Path, rows: &[SweepRow], dir: &Path) -> Result<()> {
-    let checks: Vec<_> = rows
-        .iter()
-        .map(|r| {
-            json!({
-                "omega": r.run.omega,
-                "check": "newtonian: G'' = mu*omega and G' = 0",
-                "g_loss_rel_error": r.g_loss_rel_error,
-                "g_loss_tolerance": exp.checks.g_loss_relative,
-                "g_storage_rel_error": r.g_storage_rel_error,
-                "g_storage_tolerance": exp.checks.g_storage_relative,
-                "pass": r.pass,
-                "failure": r.run.failure,
-            })
-        })
-        .collect();
-    let particle_steps: usize = rows.iter().map(|r| r.run.particles * r.run.steps).sum();
-    let wall: f64 = rows.iter().map(|r| r.run.wall_s).sum();
-    let summary = json!({
-        "rheo_version": env!("CARGO_PKG_VERSION"),
-        "experiment_file": path.display().to_string(),
-        "config": exp,
-        "checks": checks,
-        "all_pass": rows.iter().all(|r| r.pass),
-        "totals": {
-            "runs": rows.len(),
-            "failed": rows.iter().filter(|r| r.run.failure.is_some()).count(),
-            "steps": rows.iter().map(|r| r.run.steps).sum::<usize>(),
-            "particle_steps": particle_steps,
-            "wall_s_sum_of_runs": wall,
-            "us_per_particle_step": wall * 1e6 / particle_steps.max(1) as f64,
-        },
-    });
-    let f = dir.join("summary.json");
-    std::fs::write(&f, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("writing {}", f.display()))?;
-    Ok(())
+    // G'' = mu*omega is the reference only when the fluid is Newtonian by construction.
+    let newtonian = exp.fluid.pif.is_none();
+    let mut checks = Vec::new();
+    for r in rows.iter().filter(|_| newtonian) {
+        let w = r.run.omega;
+        let note = r.run.failure.clone();
+        let mut loss = Check::from_error(
+            format!("G'' = mu*omega at omega = {w}"),
+            r.moduli.map(|m| m.g_loss),
+            Some(r.reference.1),
+            r.g_loss_rel_error,
+            exp.checks.g_loss_relative,
+        );
+        let mut storage = Check::from_error(
+            format!("G' = 0 at omega = {w}"),
+            r.moduli.map(|m| m.g_storage),
+            Some(r.reference.0),
+            r.g_storage_rel_error,
+            exp.checks.g_storage_relative,
+        )
+        .with_note("error is G'/|G*_ref|");
+        if let Some(n) = note {
+            loss = loss.with_note(n.clone());
+            storage = storage.with_note(n);
+        }
+        checks.push(loss);
+        checks.push(storage);
+    }
+    let cost = CostTotals::of(rows.iter().map(|r| {
+        (
+            r.run.particles,
+            r.run.steps,
+            r.run.wall_s,
+            r.run.failure.is_some(),
+        )
+    }));
+    summary::write(dir, "saos", path, exp, &checks, cost, json!({}))
 }
 
 /// Print the short table and the check verdict.

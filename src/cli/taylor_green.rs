@@ -1,79 +1,170 @@
 //! `rheo taylor-green`: the Taylor–Green vortex benchmark other SPH codes publish (Re = 100,
-//! 100×100 particles, t = 0.5), with its cost and its error against U e^{−8π²t/Re}.
+//! 100×100 particles, t = 0.5), with its cost and its errors against the exact solution.
 
-use crate::engine::settings::SolverSettings;
-use crate::scenes::taylor_green;
-use anyhow::Result;
-use rheo_analysis::fit::exponential_rate;
-use std::time::Instant;
+use crate::config::{self, taylor_green::TaylorGreenExperiment};
+use crate::output::summary::{self, Check, CostTotals};
+use crate::protocols::taylor_green::{self, TaylorGreenRun};
+use anyhow::{Context, Result};
+use rheo_analysis::plot::{write_linear, LinearChart, Series};
+use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
+use serde_json::json;
+use std::path::{Path, PathBuf};
 
-/// Result of one Taylor–Green run.
-#[derive(Clone, Copy, Debug)]
-pub struct TaylorGreenResult {
-    /// Particles.
-    pub particles: usize,
-    /// Steps.
-    pub steps: usize,
-    /// Wall time (s).
-    pub wall_s: f64,
-    /// max|u| at the end (length/time).
-    pub u_max: f64,
-    /// U e^{bt} at the end (length/time).
-    pub u_exact: f64,
-    /// Mean PPE iterations.
-    pub ppe_iterations: f64,
-    /// Least-squares rate of the kinetic energy over the run (1/time).
-    pub energy_rate: f64,
-    /// The exact energy rate 2b = −16π²ν (1/time).
-    pub energy_rate_exact: f64,
+/// The outcome of `rheo taylor-green`.
+pub struct TaylorGreenOutcome {
+    /// The experiment.
+    pub exp: TaylorGreenExperiment,
+    /// The run.
+    pub run: TaylorGreenRun,
+    /// Output folder.
+    pub dir: PathBuf,
 }
 
-/// Run the vortex in the unit box at Reynolds number `re` (U = 1, L = 1) to `t_end`.
-pub fn run(
-    n: usize,
-    re: f64,
-    t_end: f64,
-    h_over_dx: f64,
-    settings: SolverSettings,
-) -> Result<TaylorGreenResult> {
-    let nu = 1.0 / re;
-    let mut sim = taylor_green::simulation(n, re, h_over_dx, settings);
-    let clock = Instant::now();
-    let (mut t, mut e) = (vec![0.0], vec![sim.kinetic_energy()]);
-    while sim.t < t_end * (1.0 - 1e-12) {
-        let dt = sim.limits(1.0).min().min(t_end - sim.t);
-        sim.step(dt)?;
-        t.push(sim.t);
-        e.push(sim.kinetic_energy());
-    }
-    Ok(TaylorGreenResult {
-        particles: sim.len(),
-        steps: sim.steps,
-        wall_s: clock.elapsed().as_secs_f64(),
-        u_max: sim.u_max(),
-        u_exact: (taylor_green::decay_rate(nu, 1.0) * sim.t).exp(),
-        ppe_iterations: sim.ppe_iterations_total as f64 / sim.steps.max(1) as f64,
-        energy_rate: exponential_rate(&t, &e).unwrap_or(f64::NAN),
-        energy_rate_exact: 2.0 * taylor_green::decay_rate(nu, 1.0),
-    })
+/// The table row of a run.
+pub fn table_row(exp: &TaylorGreenExperiment, r: &TaylorGreenRun) -> Row {
+    let cols: Vec<(&str, Value)> = vec![
+        ("reynolds", exp.reynolds.into()),
+        ("particles_per_side", exp.particles.into()),
+        ("h_over_dx", exp.kernel.h_over_dx.into()),
+        ("t_end", r.t_end.into()),
+        ("u_max", r.u_max.into()),
+        ("u_exact", r.u_exact.into()),
+        ("u_max_error", r.u_max_error.into()),
+        ("l1_velocity", r.l1_velocity.into()),
+        ("l1_pressure", r.l1_pressure.into()),
+        ("energy_rate", r.energy_rate.into()),
+        ("energy_rate_exact", r.energy_rate_exact.into()),
+        (
+            "energy_rate_error",
+            (r.energy_rate / r.energy_rate_exact - 1.0).into(),
+        ),
+        (
+            "max_step_displacement_over_h",
+            r.max_step_displacement_over_h.into(),
+        ),
+    ];
+    let mut row: Row = cols.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+    row.extend(super::droplet::cost_and_status(&r.cost, &r.failure));
+    row
+}
+
+/// The self-check: max|u| at the end against U e^{bt}.
+pub fn checks(exp: &TaylorGreenExperiment, r: &TaylorGreenRun) -> Vec<Check> {
+    let c = Check::relative(
+        format!("Taylor-Green: max|u| against U exp(-8 pi^2 t/Re) at t = {}", exp.t_end),
+        r.failure.is_none().then_some(r.u_max),
+        r.u_exact,
+        exp.checks.u_max_relative,
+    );
+    vec![match &r.failure {
+        Some(f) => c.with_note(f.clone()),
+        None => c,
+    }]
+}
+
+fn write_files(o: &TaylorGreenOutcome) -> Result<()> {
+    let (exp, r, dir) = (&o.exp, &o.run, &o.dir);
+    write_csv_and_parquet(&[table_row(exp, r)], &dir.join("taylor_green"))?;
+    let samples: Vec<Row> = r
+        .history
+        .iter()
+        .map(|&(t, u, e)| {
+            vec![
+                ("t".to_string(), t.into()),
+                ("u_max".to_string(), u.into()),
+                ("kinetic_energy".to_string(), e.into()),
+            ]
+        })
+        .collect();
+    write_csv_and_parquet(&samples, &dir.join("series").join("history"))?;
+    let b = crate::scenes::taylor_green::decay_rate(1.0 / exp.reynolds, 1.0);
+    let t1 = r.t_end;
+    let series = vec![
+        Series {
+            label: "max|u| (rheo)".into(),
+            points: r.history.iter().map(|s| (s.0, s.1)).collect(),
+            line: true,
+            colour: 0,
+        },
+        Series {
+            label: "U exp(bt), exact".into(),
+            points: (0..=100)
+                .map(|k| {
+                    let t = t1 * k as f64 / 100.0;
+                    (t, (b * t).exp())
+                })
+                .collect(),
+            line: true,
+            colour: 1,
+        },
+    ];
+    write_linear(
+        &LinearChart {
+            title: format!(
+                "{}: Re = {}, {}² particles",
+                exp.name, exp.reynolds, exp.particles
+            ),
+            x_label: "t".into(),
+            y_label: "max|u|".into(),
+            log_y: true,
+            series,
+        },
+        &dir.join("decay"),
+    )
+    .map_err(|e| anyhow::anyhow!("plotting: {e}"))
+}
+
+/// Run the Taylor–Green experiment of the file at `path`.
+pub fn run(path: &Path, out: Option<&Path>) -> Result<TaylorGreenOutcome> {
+    let exp = config::load_taylor_green(path)?;
+    let dir = super::results_folder(&exp.name, &exp.output, out);
+    std::fs::create_dir_all(dir.join("series"))
+        .with_context(|| format!("creating {}", dir.display()))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(exp.threads.unwrap_or(0))
+        .build()
+        .context("starting the thread pool")?;
+    let run = pool.install(|| taylor_green::run(&exp));
+    let o = TaylorGreenOutcome { exp, run, dir };
+    write_files(&o)?;
+    let c = &o.run.cost;
+    let cost = CostTotals::of([(c.particles, c.steps, c.wall_s, o.run.failure.is_some())]);
+    summary::write(
+        &o.dir,
+        "taylor_green",
+        path,
+        &o.exp,
+        &checks(&o.exp, &o.run),
+        cost,
+        json!({ "run": o.run }),
+    )?;
+    Ok(o)
 }
 
 /// Print the benchmark line.
-pub fn print(n: usize, re: f64, t_end: f64, h_over_dx: f64) -> Result<()> {
-    let r = run(n, re, t_end, h_over_dx, SolverSettings::default())?;
-    println!("| Re | particles | h/L0 | t | steps | wall s | µs/particle-step | PPE iterations | max|u| | exact | error | energy rate error |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+pub fn print(o: &TaylorGreenOutcome) {
+    let (e, r) = (&o.exp, &o.run);
+    println!("| Re | particles | h/L0 | t | steps | wall s | µs/particle-step | PPE iterations | max|u| | exact | error | L1 u | L1 p | energy rate error |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     println!(
-        "| {re} | {} | {h_over_dx} | {t_end} | {} | {:.1} | {:.2} | {:.1} | {:.5} | {:.5} | {:+.3}% | {:+.3}% |",
-        r.particles,
-        r.steps,
-        r.wall_s,
-        r.wall_s * 1e6 / (r.particles * r.steps) as f64,
-        r.ppe_iterations,
+        "| {} | {} | {} | {:.4} | {} | {:.1} | {:.2} | {:.1} | {:.5} | {:.5} | {:+.3}% | {:.3}% | {:.2}% | {:+.3}% |",
+        e.reynolds,
+        r.cost.particles,
+        e.kernel.h_over_dx,
+        r.t_end,
+        r.cost.steps,
+        r.cost.wall_s,
+        r.cost.us_per_particle_step,
+        r.cost.ppe_iterations_mean,
         r.u_max,
         r.u_exact,
-        100.0 * (r.u_max / r.u_exact - 1.0),
+        100.0 * r.u_max_error,
+        100.0 * r.l1_velocity,
+        100.0 * r.l1_pressure,
         100.0 * (r.energy_rate / r.energy_rate_exact - 1.0)
     );
-    Ok(())
+    if let Some(f) = &r.failure {
+        println!("FAILED: {f}");
+    }
+    println!("results in {}", o.dir.display());
 }

@@ -167,10 +167,37 @@ pub struct DropletExperiment {
     /// Numerical settings.
     #[serde(default)]
     pub solver: SolverSettings,
+    /// Self-check tolerances.
+    #[serde(default)]
+    pub checks: DropletChecks,
     /// Output settings.
     #[serde(default)]
     pub output: OutputConfig,
     /// Worker threads (default: all cores).
     #[serde(default)]
     pub threads: Option<usize>,
+}
+
+/// Tolerances of the droplet self-checks (relative errors against theory).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DropletChecks {
+    /// σ from the Laplace jump (and from Rayleigh's frequency) against the prescribed σ.
+    pub sigma_relative: f64,
+    /// Natural period against Rayleigh's (2D) or Lamb's (3D).
+    pub period_relative: f64,
+    /// Fitted damping rate against Lamb's viscous decay rate.
+    pub damping_relative: f64,
+}
+
+impl Default for DropletChecks {
+    fn default() -> Self {
+        // σ and period: issue 3's accuracy targets; damping: 10%, looser than the period
+        // because the fit's rate is less well determined over three periods.
+        Self {
+            sigma_relative: 0.05,
+            period_relative: 0.05,
+            damping_relative: 0.10,
+        }
+    }
 }

@@ -1,6 +1,8 @@
 //! Experiment files: serde types (unknown fields refused) and validation into runnable settings.
 
 pub mod droplet;
+pub mod patch;
+pub mod taylor_green;
 pub mod validate;
 
 use crate::engine::settings::SolverSettings;
@@ -269,6 +271,13 @@ fn load<T: for<'de> Deserialize<'de>>(
 /// Read and validate a SAOS experiment file.
 pub fn load_saos(path: &Path) -> Result<SaosExperiment, ConfigError> {
     load(path, validate::saos)
+}
+
+/// Read and validate a Taylor–Green experiment file.
+pub fn load_taylor_green(
+    path: &Path,
+) -> Result<taylor_green::TaylorGreenExperiment, ConfigError> {
+    load(path, validate::taylor_green)
 }
 
 /// Read and validate a droplet experiment file for the static (`oscillating = false`) or the

@@ -2,6 +2,7 @@
 //! simulation starts.
 
 use super::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
+use super::taylor_green::TaylorGreenExperiment;
 use super::{KernelConfig, OmegaSpec, SaosExperiment};
 use crate::engine::settings::SolverSettings;
 
@@ -239,6 +240,31 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     solver(&e.solver)?;
     positive("checks.g_loss_relative", e.checks.g_loss_relative)?;
     positive("checks.g_storage_relative", e.checks.g_storage_relative)?;
+    output(&e.output)?;
+    threads(e.threads)
+}
+
+/// Validate a Taylor–Green experiment.
+pub fn taylor_green(e: &TaylorGreenExperiment) -> Result<(), Refusal> {
+    name(&e.name)?;
+    positive("reynolds", e.reynolds)?;
+    if e.particles < 8 {
+        return refuse(
+            "particles",
+            format!("must be at least 8 per side (got {})", e.particles),
+        );
+    }
+    positive("t_end", e.t_end)?;
+    kernel(&e.kernel)?;
+    let support = 2.0 * e.kernel.h_over_dx / e.particles as f64;
+    if support >= 0.5 {
+        return refuse(
+            "particles",
+            format!("gives a kernel support 2h = {support:.3} not below half the unit box; use more particles or a smaller kernel.h_over_dx"),
+        );
+    }
+    solver(&e.solver)?;
+    positive("checks.u_max_relative", e.checks.u_max_relative)?;
     output(&e.output)?;
     threads(e.threads)
 }

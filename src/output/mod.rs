@@ -1,3 +1,4 @@
-//! Files a run writes besides its tables and plots: particle snapshots.
+//! Files a run writes besides its tables and plots: the summary record and particle snapshots.
 
+pub mod summary;
 pub mod vtk;

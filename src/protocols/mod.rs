@@ -4,6 +4,7 @@ pub mod droplet;
 pub mod oscillating_droplet;
 pub mod saos;
 pub mod static_droplet;
+pub mod taylor_green;
 
 use crate::config::FluidConfig;
 use crate::physics::{pif::Pif, ForceModel};

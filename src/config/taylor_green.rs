@@ -1,0 +1,51 @@
+//! Taylor–Green experiment files: the decaying vortex in the unit periodic square, the
+//! benchmark other SPH codes publish (Re = 100, 100×100, t = 0.5).
+
+use super::{KernelConfig, OutputConfig};
+use crate::engine::settings::SolverSettings;
+use serde::{Deserialize, Serialize};
+
+/// Tolerances of the Taylor–Green self-check.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaylorGreenChecks {
+    /// |max|u| / (U e^{bt}) − 1| allowed at the end.
+    pub u_max_relative: f64,
+}
+
+impl Default for TaylorGreenChecks {
+    fn default() -> Self {
+        Self {
+            u_max_relative: 0.02,
+        }
+    }
+}
+
+/// A Taylor–Green experiment file (U = 1, L = 1, ρ = 1, ν = 1/Re).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaylorGreenExperiment {
+    /// Experiment name (also the default output folder name).
+    pub name: String,
+    /// Reynolds number U L / ν.
+    pub reynolds: f64,
+    /// Particles per side of the square lattice.
+    pub particles: usize,
+    /// End time (time).
+    pub t_end: f64,
+    /// Kernel settings.
+    #[serde(default)]
+    pub kernel: KernelConfig,
+    /// Numerical settings.
+    #[serde(default)]
+    pub solver: SolverSettings,
+    /// Self-check tolerances.
+    #[serde(default)]
+    pub checks: TaylorGreenChecks,
+    /// Output settings.
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// Worker threads (default: all cores).
+    #[serde(default)]
+    pub threads: Option<usize>,
+}

@@ -1,0 +1,117 @@
+//! The Taylor–Green vortex run to a set time, with the errors other SPH codes publish:
+//! max|u| against U e^{bt}, and the L1 velocity and pressure errors against the exact field.
+
+use crate::config::taylor_green::TaylorGreenExperiment;
+use crate::engine::isph::Simulation;
+use crate::protocols::droplet::Cost;
+use crate::scenes::taylor_green;
+use rheo_analysis::fit::exponential_rate;
+use serde::Serialize;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// One recorded step: (t, max|u|, kinetic energy).
+pub type Sample = (f64, f64, f64);
+
+/// Everything one Taylor–Green run produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct TaylorGreenRun {
+    /// None on success, else the diagnostic that stopped the run.
+    pub failure: Option<String>,
+    /// Time reached (time).
+    pub t_end: f64,
+    /// max|u| at the end (length/time).
+    pub u_max: f64,
+    /// U e^{bt} at the end (length/time).
+    pub u_exact: f64,
+    /// max|u| / (U e^{bt}) − 1.
+    pub u_max_error: f64,
+    /// Σ|u_i − u(x_i)| / Σ|u(x_i)| at the end.
+    pub l1_velocity: f64,
+    /// Σ|p_i − p̄ − p(x_i)| / Σ|p(x_i)| at the end (the ISPH pressure is fixed up to a constant).
+    pub l1_pressure: f64,
+    /// Least-squares rate of the kinetic energy over the run (1/time).
+    pub energy_rate: f64,
+    /// The exact energy rate 2b (1/time).
+    pub energy_rate_exact: f64,
+    /// Largest single-step particle displacement over the run, in units of h.
+    pub max_step_displacement_over_h: f64,
+    /// The cost.
+    pub cost: Cost,
+    /// (t, max|u|, E_k) every step.
+    #[serde(skip)]
+    pub history: Vec<Sample>,
+}
+
+/// The exact field at `r` and time `t` for U = 1, L = 1, ρ = 1: (u, v, p).
+pub fn exact(r: [f64; 2], nu: f64, t: f64) -> (f64, f64, f64) {
+    let k = 2.0 * PI;
+    let decay = (taylor_green::decay_rate(nu, 1.0) * t).exp();
+    let u = -(k * r[0]).cos() * (k * r[1]).sin() * decay;
+    let v = (k * r[0]).sin() * (k * r[1]).cos() * decay;
+    let p = -0.25 * ((2.0 * k * r[0]).cos() + (2.0 * k * r[1]).cos()) * decay * decay;
+    (u, v, p)
+}
+
+/// L1 errors (velocity, pressure) of the simulation against the exact field at its time.
+pub fn l1_errors(sim: &Simulation<2>, nu: f64) -> (f64, f64) {
+    let mean_p = sim.pressure.iter().sum::<f64>() / sim.len().max(1) as f64;
+    let (mut du, mut u, mut dp, mut p) = (0.0, 0.0, 0.0, 0.0);
+    for ((r, v), &pi) in sim.pos.iter().zip(&sim.vel).zip(&sim.pressure) {
+        let (ue, ve, pe) = exact([r[0], r[1]], nu, sim.t);
+        du += (v[0] - ue).hypot(v[1] - ve);
+        u += ue.hypot(ve);
+        dp += (pi - mean_p - pe).abs();
+        p += pe.abs();
+    }
+    (du / u, dp / p)
+}
+
+/// Run the vortex of `exp`; a run that breaks down returns its diagnostic and what it reached.
+pub fn run(exp: &TaylorGreenExperiment) -> TaylorGreenRun {
+    let nu = 1.0 / exp.reynolds;
+    let mut sim = taylor_green::simulation(
+        exp.particles,
+        exp.reynolds,
+        exp.kernel.h_over_dx,
+        exp.solver.clone(),
+    );
+    let h = sim.kernel.h;
+    let clock = Instant::now();
+    let mut history = vec![(0.0, sim.u_max(), sim.kinetic_energy())];
+    let mut failure = None;
+    let mut max_disp = 0.0f64;
+    while sim.t < exp.t_end * (1.0 - 1e-12) {
+        let limit = exp.solver.dt.unwrap_or_else(|| sim.limits(1.0).min());
+        match sim.step(limit.min(exp.t_end - sim.t)) {
+            Ok(r) => max_disp = max_disp.max(r.max_displacement / h),
+            Err(e) => {
+                failure = Some(e.to_string());
+                break;
+            }
+        }
+        history.push((sim.t, sim.u_max(), sim.kinetic_energy()));
+    }
+    let cost = Cost::of(&sim, clock.elapsed().as_secs_f64());
+    let u_exact = (taylor_green::decay_rate(nu, 1.0) * sim.t).exp();
+    let (l1_velocity, l1_pressure) = if failure.is_none() {
+        l1_errors(&sim, nu)
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    let (t, e): (Vec<f64>, Vec<f64>) = history.iter().map(|s| (s.0, s.2)).unzip();
+    TaylorGreenRun {
+        t_end: sim.t,
+        u_max: sim.u_max(),
+        u_exact,
+        u_max_error: sim.u_max() / u_exact - 1.0,
+        l1_velocity,
+        l1_pressure,
+        energy_rate: exponential_rate(&t, &e).unwrap_or(f64::NAN),
+        energy_rate_exact: 2.0 * taylor_green::decay_rate(nu, 1.0),
+        max_step_displacement_over_h: max_disp,
+        failure,
+        cost,
+        history,
+    }
+}
