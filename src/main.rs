@@ -68,6 +68,14 @@ enum Command {
         #[arg(long)]
         droplet_boxes: bool,
     },
+    /// Convergence study: one case at a ladder of resolutions and solver settings.
+    Converge {
+        /// Study file (JSON), e.g. experiments/convergence.json.
+        file: PathBuf,
+        /// Output folder (default: the file's output.folder, else reports/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Taylor–Green vortex: max|u| and L1 errors against the exact decaying vortex, with cost.
     TaylorGreen {
         /// Experiment file (JSON), e.g. experiments/taylor_green.json.
@@ -121,12 +129,17 @@ fn main() -> ExitCode {
                 rheo::cli::bench::run(&particles, &threads, steps, p, preconditioner_refresh)
             })
             .map(|_| true),
-        Command::TaylorGreen { file, out } => {
-            rheo::cli::taylor_green::run(&file, out.as_deref()).map(|o| {
-                rheo::cli::taylor_green::print(&o);
-                o.run.failure.is_none()
+        Command::Converge { file, out } => {
+            rheo::cli::converge::run(&file, out.as_deref()).map(|o| {
+                rheo::cli::converge::print(&o);
+                o.points.iter().all(|p| p.failure.is_none())
             })
         }
+        Command::TaylorGreen { file, out } => rheo::cli::taylor_green::run(&file, out.as_deref())
+            .map(|o| {
+                rheo::cli::taylor_green::print(&o);
+                o.run.failure.is_none()
+            }),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

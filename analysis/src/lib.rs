@@ -1,6 +1,7 @@
 //! rheo-analysis: pure functions that turn observables into material functions, plus the
 //! tables and plots that publish them. No dependency on the engine.
 
+pub mod convergence;
 pub mod droplet;
 pub mod fit;
 pub mod fourier;

@@ -27,7 +27,7 @@ fn register_font() {
 /// One series of a log–log plot.
 #[derive(Clone, Debug)]
 pub struct Series {
-    /// Legend label.
+    /// Legend label; an empty label keeps a line out of the legend.
     pub label: String,
     /// (x, y) points; non-positive or non-finite points are skipped on log axes.
     pub points: Vec<(f64, f64)>,
@@ -127,7 +127,12 @@ where
             .copied()
             .filter(|p| p.0.is_finite() && p.1.is_finite() && keep(p))
             .collect();
-        if s.line {
+        if s.line && s.label.is_empty() {
+            // An unlabelled line (a fit drawn over its labelled markers) stays out of the legend.
+            chart
+                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                .map_err(|e| e.to_string())?;
+        } else if s.line {
             chart
                 .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
                 .map_err(|e| e.to_string())?

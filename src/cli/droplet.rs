@@ -2,13 +2,13 @@
 //! table, plots and summary.
 
 use crate::config::{self, droplet::DropletExperiment};
+use crate::output::summary::{self, Check, CostTotals};
 use crate::protocols::droplet::Cost;
 use crate::protocols::static_droplet::{self, StaticRun};
 use anyhow::{Context, Result};
 use rheo_analysis::droplet::{fit_inverse_radius, laplace_jump};
 use rheo_analysis::plot::{write_linear, write_particles, LinearChart, ParticlePlot, Series};
 use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
-use crate::output::summary::{self, Check, CostTotals};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 

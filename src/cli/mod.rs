@@ -1,6 +1,7 @@
 //! The command-line front end: each subcommand is one file.
 
 pub mod bench;
+pub mod converge;
 pub mod droplet;
 pub mod oscillate;
 pub mod sweep;

@@ -1,13 +1,13 @@
 //! `rheo oscillate`: a drop ringing in mode 2; period, damping and σ against Rayleigh/Lamb.
 
 use crate::config::{self, droplet::DropletExperiment};
+use crate::output::summary::{self, Check, CostTotals};
 use crate::protocols::oscillating_droplet::{self, OscillatingRun};
 use anyhow::{Context, Result};
 use rheo_analysis::droplet::{rayleigh_omega, sigma_from_omega, viscous_damping_rate};
 use rheo_analysis::plot::{write_linear, LinearChart, Series};
 use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
 use serde::Serialize;
-use crate::output::summary::{self, Check, CostTotals};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};

@@ -1,6 +1,7 @@
 //! `rheo sweep`: a SAOS frequency sweep, its tables, plots, summary and Newtonian check.
 
 use crate::config::{self, SaosExperiment};
+use crate::output::summary::{self, Check, CostTotals};
 use crate::output::vtk::Snapshots;
 use crate::protocols::saos::{self, SaosRun};
 use anyhow::{Context, Result};
@@ -9,7 +10,6 @@ use rheo_analysis::harmonics::third_harmonic_ratio;
 use rheo_analysis::moduli::{moduli, standard_errors, Moduli, SaosSetup};
 use rheo_analysis::plot::{write_loglog, LogLogChart, Series};
 use rheo_analysis::table::{write_csv_and_parquet, write_series, Row, Value};
-use crate::output::summary::{self, Check, CostTotals};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};

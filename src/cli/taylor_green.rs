@@ -51,7 +51,10 @@ pub fn table_row(exp: &TaylorGreenExperiment, r: &TaylorGreenRun) -> Row {
 /// The self-check: max|u| at the end against U e^{bt}.
 pub fn checks(exp: &TaylorGreenExperiment, r: &TaylorGreenRun) -> Vec<Check> {
     let c = Check::relative(
-        format!("Taylor-Green: max|u| against U exp(-8 pi^2 t/Re) at t = {}", exp.t_end),
+        format!(
+            "Taylor-Green: max|u| against U exp(-8 pi^2 t/Re) at t = {}",
+            exp.t_end
+        ),
         r.failure.is_none().then_some(r.u_max),
         r.u_exact,
         exp.checks.u_max_relative,

@@ -2,6 +2,7 @@
 
 pub mod droplet;
 pub mod patch;
+pub mod study;
 pub mod taylor_green;
 pub mod validate;
 
@@ -274,9 +275,7 @@ pub fn load_saos(path: &Path) -> Result<SaosExperiment, ConfigError> {
 }
 
 /// Read and validate a Taylor–Green experiment file.
-pub fn load_taylor_green(
-    path: &Path,
-) -> Result<taylor_green::TaylorGreenExperiment, ConfigError> {
+pub fn load_taylor_green(path: &Path) -> Result<taylor_green::TaylorGreenExperiment, ConfigError> {
     load(path, validate::taylor_green)
 }
 

@@ -47,7 +47,7 @@ pub fn load<T: for<'de> Deserialize<'de>>(
     check: impl Fn(&T) -> Result<(), Refusal>,
 ) -> Result<T, ConfigError> {
     let mut v = read(path)?;
-    for p in patches {
+    for p in patches.iter().filter(|p| !p.is_null()) {
         merge(&mut v, p);
     }
     let where_ = format!("{} ({label})", path.display());
@@ -68,7 +68,10 @@ mod tests {
     #[test]
     fn merge_follows_rfc7386() {
         let mut a = json!({"a": 1, "b": {"c": 2, "d": 3}, "e": [1, 2]});
-        merge(&mut a, &json!({"b": {"c": 5, "d": null}, "e": [9], "f": {"g": 1}}));
+        merge(
+            &mut a,
+            &json!({"b": {"c": 5, "d": null}, "e": [9], "f": {"g": 1}}),
+        );
         assert_eq!(a, json!({"a": 1, "b": {"c": 5}, "e": [9], "f": {"g": 1}}));
     }
 }

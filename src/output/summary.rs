@@ -61,6 +61,24 @@ impl Check {
         }
     }
 
+    /// A check that is a condition rather than an error against a tolerance.
+    pub fn holds(
+        check: impl Into<String>,
+        measured: Option<f64>,
+        pass: bool,
+        note: impl Into<String>,
+    ) -> Self {
+        Self {
+            check: check.into(),
+            measured: measured.filter(|m| m.is_finite()),
+            reference: None,
+            error: None,
+            tolerance: 0.0,
+            pass,
+            note: Some(note.into()),
+        }
+    }
+
     /// The same check with a note attached.
     pub fn with_note(mut self, note: impl Into<String>) -> Self {
         self.note = Some(note.into());

@@ -1,0 +1,118 @@
+//! Convergence order: the slope of log(error) against log(resolution), with its confidence.
+
+use serde::Serialize;
+
+/// The fitted power law error ≈ C · resolution^(−order).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct OrderFit {
+    /// The order p (positive when the error falls as the resolution grows).
+    pub order: f64,
+    /// C, the error extrapolated to resolution 1.
+    pub constant: f64,
+    /// Standard error of p from the residual scatter (NaN with two points).
+    pub standard_error: f64,
+    /// Half-width of the 95% confidence interval of p (Student t, n − 2 degrees of freedom).
+    pub ci95: f64,
+    /// Coefficient of determination of the log–log line.
+    pub r_squared: f64,
+    /// Points used (positive, finite errors).
+    pub points: usize,
+}
+
+/// Two-sided 95% Student t quantile for `dof` degrees of freedom.
+fn t95(dof: usize) -> f64 {
+    const TABLE: [f64; 10] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+    ];
+    match dof {
+        0 => f64::NAN,
+        1..=10 => TABLE[dof - 1],
+        // Cornish–Fisher-style tail: within 0.3% of the exact quantile beyond 10 dof.
+        _ => 1.96 + 2.4 / dof as f64,
+    }
+}
+
+/// Fit error = C · resolution^(−p) by least squares in log–log space; points whose error is
+/// not positive and finite are left out. None with fewer than two usable points.
+pub fn fit_order(resolution: &[f64], error: &[f64]) -> Option<OrderFit> {
+    let pts: Vec<(f64, f64)> = resolution
+        .iter()
+        .zip(error)
+        .filter(|(r, e)| r.is_finite() && **r > 0.0 && e.is_finite() && **e > 0.0)
+        .map(|(r, e)| (r.ln(), e.ln()))
+        .collect();
+    let n = pts.len();
+    if n < 2 {
+        return None;
+    }
+    let nf = n as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / nf;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / nf;
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    if sxx <= 0.0 {
+        return None;
+    }
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let ss_res: f64 = pts
+        .iter()
+        .map(|p| (p.1 - intercept - slope * p.0).powi(2))
+        .sum();
+    let ss_tot: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
+    let se = if n > 2 {
+        (ss_res / (nf - 2.0) / sxx).sqrt()
+    } else {
+        f64::NAN
+    };
+    Some(OrderFit {
+        order: -slope,
+        constant: intercept.exp(),
+        standard_error: se,
+        ci95: se * t95(n.saturating_sub(2)),
+        r_squared: if ss_tot > 0.0 {
+            1.0 - ss_res / ss_tot
+        } else {
+            1.0
+        },
+        points: n,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn exact_power_law_gives_its_order() {
+        let n = [16.0, 24.0, 36.0, 54.0, 81.0];
+        let e: Vec<f64> = n.iter().map(|&r: &f64| 3.0 * r.powf(-2.0)).collect();
+        let f = fit_order(&n, &e).unwrap();
+        assert_relative_eq!(f.order, 2.0, epsilon = 1e-12);
+        assert_relative_eq!(f.constant, 3.0, epsilon = 1e-10);
+        assert!(f.standard_error < 1e-10);
+        assert_relative_eq!(f.r_squared, 1.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn noisy_order_lies_within_its_confidence_interval() {
+        // First order with ±10% multiplicative scatter: the interval must hold p = 1 and
+        // must not be so wide that it says nothing.
+        let n = [10.0, 15.0, 22.0, 33.0, 50.0, 75.0];
+        let scatter = [1.1, 0.92, 1.05, 0.9, 1.08, 0.97];
+        let e: Vec<f64> = n.iter().zip(scatter).map(|(r, s)| s * 0.5 / r).collect();
+        let f = fit_order(&n, &e).unwrap();
+        assert!((f.order - 1.0).abs() <= f.ci95, "{f:?}");
+        assert!(f.ci95 < 0.3, "{f:?}");
+    }
+
+    #[test]
+    fn unusable_points_are_left_out() {
+        let f = fit_order(&[10.0, 20.0, 40.0], &[0.1, f64::NAN, 0.00625]).unwrap();
+        assert_eq!(f.points, 2);
+        assert_relative_eq!(f.order, 2.0, epsilon = 1e-12);
+        assert!(f.standard_error.is_nan());
+        assert!(fit_order(&[10.0], &[0.1]).is_none());
+    }
+}
