@@ -76,6 +76,14 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Stability study: a set of hard cases, each stable or stopped with a diagnostic.
+    Stability {
+        /// Study file (JSON), e.g. experiments/stability.json.
+        file: PathBuf,
+        /// Output folder (default: the file's output.folder, else reports/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Taylor–Green vortex: max|u| and L1 errors against the exact decaying vortex, with cost.
     TaylorGreen {
         /// Experiment file (JSON), e.g. experiments/taylor_green.json.
@@ -133,6 +141,12 @@ fn main() -> ExitCode {
             rheo::cli::converge::run(&file, out.as_deref()).map(|o| {
                 rheo::cli::converge::print(&o);
                 o.points.iter().all(|p| p.failure.is_none())
+            })
+        }
+        Command::Stability { file, out } => {
+            rheo::cli::stability::run(&file, out.as_deref()).map(|o| {
+                rheo::cli::stability::print(&o);
+                true
             })
         }
         Command::TaylorGreen { file, out } => rheo::cli::taylor_green::run(&file, out.as_deref())

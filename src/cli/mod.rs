@@ -4,6 +4,7 @@ pub mod bench;
 pub mod converge;
 pub mod droplet;
 pub mod oscillate;
+pub mod stability;
 pub mod sweep;
 pub mod taylor_green;
 
