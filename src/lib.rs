@@ -7,4 +7,5 @@ pub mod output;
 pub mod physics;
 pub mod protocols;
 pub mod provenance;
+pub mod report;
 pub mod scenes;

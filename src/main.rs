@@ -84,6 +84,12 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Gather every results folder under a path into index.md and a self-contained index.html.
+    Report {
+        /// Folder holding results folders (default: reports).
+        #[arg(default_value = "reports")]
+        root: PathBuf,
+    },
     /// Taylor–Green vortex: max|u| and L1 errors against the exact decaying vortex, with cost.
     TaylorGreen {
         /// Experiment file (JSON), e.g. experiments/taylor_green.json.
@@ -149,6 +155,16 @@ fn main() -> ExitCode {
                 true
             })
         }
+        Command::Report { root } => rheo::report::write(&root).map(|w| {
+            println!(
+                "report of {} results folders ({} failed checks): {} and {}",
+                w.entries,
+                w.failed_checks,
+                w.markdown.display(),
+                w.html.display()
+            );
+            true
+        }),
         Command::TaylorGreen { file, out } => rheo::cli::taylor_green::run(&file, out.as_deref())
             .map(|o| {
                 rheo::cli::taylor_green::print(&o);
