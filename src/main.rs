@@ -1,7 +1,7 @@
 //! `rheo`: run rheometry experiments on ISPH fluids.
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -15,15 +15,25 @@ struct Cli {
     command: Command,
 }
 
+/// What every protocol command takes.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Experiment file (JSON).
+    file: PathBuf,
+    /// Output folder (default: the file's output.folder, else reports/<name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Regenerate the report (index.md, index.html) of the results folder's parent afterwards.
+    #[arg(long)]
+    report: bool,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a SAOS frequency sweep from an experiment file.
     Sweep {
-        /// Experiment file (JSON).
-        file: PathBuf,
-        /// Output folder (default: the file's output.folder, else reports/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        run: RunArgs,
         /// Exit with code 1 when a self-check against theory fails.
         #[arg(long)]
         check: bool,
@@ -32,21 +42,9 @@ enum Command {
         quiet: bool,
     },
     /// Static droplet(s): settle, measure the Laplace pressure and σ = Δp·R.
-    Droplet {
-        /// Experiment file (JSON).
-        file: PathBuf,
-        /// Output folder (default: the file's output.folder, else reports/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Droplet(RunArgs),
     /// Oscillating droplet: ring mode 2, fit the period and damping, σ from Rayleigh.
-    Oscillate {
-        /// Experiment file (JSON).
-        file: PathBuf,
-        /// Output folder (default: the file's output.folder, else reports/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Oscillate(RunArgs),
     /// Benchmark the ISPH step of the 2D SAOS box: µs per particle-step, split by part.
     Bench {
         /// Particle counts to run (per box, square lattices).
@@ -69,21 +67,12 @@ enum Command {
         droplet_boxes: bool,
     },
     /// Convergence study: one case at a ladder of resolutions and solver settings.
-    Converge {
-        /// Study file (JSON), e.g. experiments/convergence.json.
-        file: PathBuf,
-        /// Output folder (default: the file's output.folder, else reports/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Converge(RunArgs),
     /// Stability study: a set of hard cases, each stable or stopped with a diagnostic.
-    Stability {
-        /// Study file (JSON), e.g. experiments/stability.json.
-        file: PathBuf,
-        /// Output folder (default: the file's output.folder, else reports/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Stability(RunArgs),
+    /// Run every bundled experiment (sweep, droplets, Taylor–Green, convergence, stability)
+    /// into reports/ and write the validation report.
+    Validate,
     /// Gather every results folder under a path into index.md and a self-contained index.html.
     Report {
         /// Folder holding results folders (default: reports).
@@ -91,37 +80,54 @@ enum Command {
         root: PathBuf,
     },
     /// Taylor–Green vortex: max|u| and L1 errors against the exact decaying vortex, with cost.
-    TaylorGreen {
-        /// Experiment file (JSON), e.g. experiments/taylor_green.json.
-        file: PathBuf,
-        /// Output folder (default: the file's output.folder, else reports/<name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    TaylorGreen(RunArgs),
+}
+
+/// Write the report of `root` and say where it went.
+fn report(root: &Path) -> anyhow::Result<()> {
+    let w = rheo::report::write(root)?;
+    println!(
+        "report of {} results folders ({} failed checks): {} and {}",
+        w.entries,
+        w.failed_checks,
+        w.markdown.display(),
+        w.html.display()
+    );
+    Ok(())
+}
+
+/// `--report`: regenerate the report of the folder holding `dir`.
+fn after(wanted: bool, dir: &Path) -> anyhow::Result<()> {
+    if !wanted {
+        return Ok(());
+    }
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty());
+    report(parent.unwrap_or(Path::new(".")))
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Sweep {
-            file,
-            out,
-            check,
-            quiet,
-        } => rheo::cli::sweep::run(&file, out.as_deref(), quiet).map(|o| {
-            rheo::cli::sweep::print(&file.display().to_string(), &o);
-            !check || o.rows.iter().all(|r| r.pass)
-        }),
-        Command::Droplet { file, out } => rheo::cli::droplet::run(&file, out.as_deref()).map(|o| {
-            rheo::cli::droplet::print(&o);
-            o.runs.iter().all(|r| r.failure.is_none())
-        }),
-        Command::Oscillate { file, out } => {
-            rheo::cli::oscillate::run(&file, out.as_deref()).map(|o| {
-                rheo::cli::oscillate::print(&o);
-                o.run.failure.is_none()
+        Command::Sweep { run, check, quiet } => {
+            rheo::cli::sweep::run(&run.file, run.out.as_deref(), quiet).and_then(|o| {
+                rheo::cli::sweep::print(&run.file.display().to_string(), &o);
+                after(run.report, &o.dir)?;
+                Ok(!check || o.rows.iter().all(|r| r.pass))
             })
         }
+        Command::Droplet(run) => {
+            rheo::cli::droplet::run(&run.file, run.out.as_deref()).and_then(|o| {
+                rheo::cli::droplet::print(&o);
+                after(run.report, &o.dir)?;
+                Ok(o.runs.iter().all(|r| r.failure.is_none()))
+            })
+        }
+        Command::Oscillate(run) => rheo::cli::oscillate::run(&run.file, run.out.as_deref())
+            .and_then(|o| {
+                rheo::cli::oscillate::print(&o);
+                after(run.report, &o.dir)?;
+                Ok(o.run.failure.is_none())
+            }),
         Command::Bench {
             particles: _,
             threads,
@@ -143,33 +149,30 @@ fn main() -> ExitCode {
                 rheo::cli::bench::run(&particles, &threads, steps, p, preconditioner_refresh)
             })
             .map(|_| true),
-        Command::Converge { file, out } => {
-            rheo::cli::converge::run(&file, out.as_deref()).map(|o| {
+        Command::Converge(run) => {
+            rheo::cli::converge::run(&run.file, run.out.as_deref()).and_then(|o| {
                 rheo::cli::converge::print(&o);
-                o.points.iter().all(|p| p.failure.is_none())
+                after(run.report, &o.dir)?;
+                Ok(o.points.iter().all(|p| p.failure.is_none()))
             })
         }
-        Command::Stability { file, out } => {
-            rheo::cli::stability::run(&file, out.as_deref()).map(|o| {
+        Command::Stability(run) => rheo::cli::stability::run(&run.file, run.out.as_deref())
+            .and_then(|o| {
                 rheo::cli::stability::print(&o);
-                true
-            })
-        }
-        Command::Report { root } => rheo::report::write(&root).map(|w| {
-            println!(
-                "report of {} results folders ({} failed checks): {} and {}",
-                w.entries,
-                w.failed_checks,
-                w.markdown.display(),
-                w.html.display()
-            );
-            true
-        }),
-        Command::TaylorGreen { file, out } => rheo::cli::taylor_green::run(&file, out.as_deref())
-            .map(|o| {
-                rheo::cli::taylor_green::print(&o);
-                o.run.failure.is_none()
+                after(run.report, &o.dir)?;
+                Ok(true)
             }),
+        Command::TaylorGreen(run) => rheo::cli::taylor_green::run(&run.file, run.out.as_deref())
+            .and_then(|o| {
+                rheo::cli::taylor_green::print(&o);
+                after(run.report, &o.dir)?;
+                Ok(o.run.failure.is_none())
+            }),
+        Command::Validate => rheo::cli::validate::run().and_then(|ok| {
+            report(Path::new("reports"))?;
+            Ok(ok)
+        }),
+        Command::Report { root } => report(&root).map(|_| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -1,11 +1,13 @@
 //! rheo-analysis: pure functions that turn observables into material functions, plus the
 //! tables and plots that publish them. No dependency on the engine.
 
+pub mod contour;
 pub mod convergence;
 pub mod droplet;
 pub mod fit;
 pub mod fourier;
 pub mod harmonics;
+pub mod heatmap;
 pub mod moduli;
 pub mod plot;
 pub mod table;

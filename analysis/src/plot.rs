@@ -17,7 +17,7 @@ pub fn suffixed(stem: &Path, ext: &str) -> std::path::PathBuf {
     s.into()
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // The bundled font is valid; a failure here would only lose PNG text.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
@@ -50,7 +50,7 @@ pub struct LogLogChart {
     pub series: Vec<Series>,
 }
 
-const PALETTE: [RGBColor; 6] = [
+pub(crate) const PALETTE: [RGBColor; 6] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),

@@ -7,6 +7,7 @@ pub mod oscillate;
 pub mod stability;
 pub mod sweep;
 pub mod taylor_green;
+pub mod validate;
 
 use crate::config::OutputConfig;
 use rayon::prelude::*;

@@ -90,3 +90,75 @@ impl<const D: usize> ForceModel<D> for Pif {
         }
     }
 }
+
+impl Pif {
+    /// ∫0^x2 r^k f(r) dr, exactly (f is a quadratic in r on [0, x2]).
+    pub fn moment(&self, k: i32) -> f64 {
+        let (x, q) = (self.range, self.q());
+        let p = (x - q).powi(2);
+        let kf = k as f64;
+        let quad = x.powi(k + 3) / (kf + 3.0) - 2.0 * q * x.powi(k + 2) / (kf + 2.0)
+            + q * q * x.powi(k + 1) / (kf + 1.0);
+        self.strength * (quad / p - x.powi(k + 1) / (kf + 1.0))
+    }
+
+    /// Virial first guess of the surface tension at number density `n` (1/length^d), sharp
+    /// surface (physics.md): −(1/3) n² ∫ r³ f dr in 2D, −(π/8) n² ∫ r⁴ f dr in 3D.
+    pub fn virial_sigma(&self, d: usize, n: f64) -> f64 {
+        if d == 2 {
+            -n * n * self.moment(3) / 3.0
+        } else {
+            -PI / 8.0 * n * n * self.moment(4)
+        }
+    }
+
+    /// Virial bulk pressure of the pair force at number density `n` (pressure):
+    /// (n²/2d) ∫ r f(r) dV, i.e. (π/2) n² ∫ r² f dr in 2D and (2π/3) n² ∫ r³ f dr in 3D.
+    pub fn virial_pressure(&self, d: usize, n: f64) -> f64 {
+        if d == 2 {
+            PI / 2.0 * n * n * self.moment(2)
+        } else {
+            2.0 * PI / 3.0 * n * n * self.moment(3)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moments_match_quadrature() {
+        let p = Pif {
+            strength: 2.0,
+            range: 0.3,
+            ratio: 3.0,
+            mass: 1.0,
+        };
+        for k in 0..5 {
+            // Composite Simpson on 2000 intervals: exact for the quintic and lower integrands
+            // up to round-off.
+            let m = 2000;
+            let h = p.range / m as f64;
+            let g = |r: f64| r.powi(k) * p.pair_force(r);
+            let s: f64 = (0..=m)
+                .map(|j| {
+                    let w = if j == 0 || j == m {
+                        1.0
+                    } else if j % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    };
+                    w * g(j as f64 * h)
+                })
+                .sum::<f64>()
+                * h
+                / 3.0;
+            assert!(
+                (p.moment(k) - s).abs() < 1e-12 * s.abs().max(1e-3),
+                "k = {k}"
+            );
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! Study files (convergence ladders, stability cases) and Taylor–Green files: a bad one is
+//! refused before anything runs, naming the field; a good one builds every run it names.
+
+use rheo::config::study::{load_convergence, load_stability, Experiment};
+use rheo::config::ConfigError;
+
+fn write(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("study.json");
+    std::fs::write(&f, text).unwrap();
+    (dir, f)
+}
+
+fn field_of(e: ConfigError) -> (String, String) {
+    match e {
+        ConfigError::Invalid { field, reason, .. } => (field, reason),
+        ConfigError::Parse { field, message, .. } => (field, message),
+        ConfigError::Read { path, .. } => (path, "unreadable".into()),
+    }
+}
+
+fn convergence(body: &str) -> Result<(), (String, String)> {
+    let (_d, f) = write(body);
+    load_convergence(&f).map(|_| ()).map_err(field_of)
+}
+
+const TG: &str = r#""case": "taylor_green", "experiment": "experiments/taylor_green.json""#;
+
+#[test]
+fn a_good_ladder_builds_every_run() {
+    let (_d, f) = write(&format!(
+        r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52],
+             "series": [{{ "label": "a" }}, {{ "label": "b", "patch": {{ "solver": {{ "ppe_tolerance": 1e-4 }} }} }}] }}"#
+    ));
+    let (_, runs) = load_convergence(&f).unwrap();
+    assert_eq!(runs.len(), 2);
+    match (&runs[1][3], &runs[0][0]) {
+        (Experiment::TaylorGreen(b), Experiment::TaylorGreen(a)) => {
+            assert_eq!(b.particles, 52);
+            assert_eq!(b.solver.ppe_tolerance, 1e-4);
+            assert_eq!(a.particles, 16);
+            assert_eq!(a.solver.ppe_tolerance, 1e-8);
+        }
+        _ => panic!("wrong protocol"),
+    }
+}
+
+#[test]
+fn bad_ladders_are_refused_with_the_field() {
+    let cases = [
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36] }}"#), "resolutions", "at least 4"),
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 100] }}"#), "resolutions[3]", "1.4–2×"),
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 18, 36, 52] }}"#), "resolutions[1]", "1.4–2×"),
+        (format!(r#"{{ "name": "c", {TG}, "metric": "sigma", "resolutions": [16, 24, 36, 52] }}"#), "metric", "not measured"),
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a" }}, {{ "label": "a" }}] }}"#), "series[1].label", "twice"),
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "colour": 1 }}"#), "colour", "unknown field"),
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "patch": {{ "reynolds": -5 }} }}"#), "reynolds", "negative"),
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "patch": {{ "solver": {{ "tolerance": 1 }} }} }}"#), "solver", "unknown field"),
+        (format!(r#"{{ "name": "c", {TG}, "resolutions": [2, 3, 5, 8] }}"#), "particles", "at least 8"),
+        (r#"{ "name": "c", "case": "saos", "experiment": "experiments/saos.json", "resolutions": [16, 24, 36, 52],
+             "patch": { "fluid": { "pif": { "strength": 0.001, "range": 0.05, "ratio": 3 } } } }"#.to_string(), "experiment", "Newtonian"),
+        (r#"{ "name": "c", "case": "static_droplet", "experiment": "experiments/droplet_static.json", "resolutions": [10, 14, 20, 28],
+             "patch": { "surface_tension": { "model": "none" } } }"#.to_string(), "experiment", "prescribed sigma"),
+    ];
+    for (text, field, reason) in cases {
+        let (f, r) = convergence(&text).expect_err(&text);
+        assert!(
+            f.contains(field) && r.contains(reason),
+            "{text}\n→ field `{f}`: {r}"
+        );
+    }
+}
+
+fn stability(cases: &str) -> Result<(), (String, String)> {
+    let (_d, f) = write(&format!(r#"{{ "name": "s", "cases": {cases} }}"#));
+    load_stability(&f).map(|_| ()).map_err(field_of)
+}
+
+#[test]
+fn bad_stability_cases_are_refused_with_the_field() {
+    let one = |extra: &str| format!(r#"[{{ "name": "a", {TG}, "duration": 0.1 {extra} }}]"#);
+    let cases = [
+        ("[]".to_string(), "cases", "at least one"),
+        (
+            one(r#", "dt": { "limit": "cfl", "factor": 0 }"#),
+            "cases[0].dt.factor",
+            "positive",
+        ),
+        (
+            one(r#", "dt": { "limit": "sound", "factor": 2 }"#),
+            "cases[0].dt.limit",
+            "unknown variant",
+        ),
+        (
+            one(r#", "patch": { "particles": 4 }"#),
+            "particles",
+            "at least 8",
+        ),
+    ];
+    for (text, field, reason) in cases {
+        let (f, r) = stability(&text).expect_err(&text);
+        assert!(
+            f.contains(field) && r.contains(reason),
+            "{text}\n→ field `{f}`: {r}"
+        );
+    }
+    let twice = format!(
+        r#"[{{ "name": "a", {TG}, "duration": 0.1 }}, {{ "name": "a", {TG}, "duration": 0.1 }}]"#
+    );
+    assert_eq!(stability(&twice).unwrap_err().0, "cases[1].name");
+    let zero = format!(r#"[{{ "name": "a", {TG}, "duration": -1 }}]"#);
+    assert_eq!(stability(&zero).unwrap_err().0, "cases[0].duration");
+}
+
+#[test]
+fn bad_taylor_green_files_are_refused_with_the_field() {
+    let cases = [
+        (
+            r#"{ "name": "t", "reynolds": 0, "particles": 32, "t_end": 0.1 }"#,
+            "reynolds",
+        ),
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": -0.1 }"#,
+            "t_end",
+        ),
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 0.1, "kernel": { "h_over_dx": 5 } }"#,
+            "kernel.h_over_dx",
+        ),
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 9, "t_end": 0.1, "kernel": { "h_over_dx": 2.5 } }"#,
+            "particles",
+        ),
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 0.1, "viscosity": 1 }"#,
+            "viscosity",
+        ),
+    ];
+    for (text, field) in cases {
+        let (_d, f) = write(text);
+        let (got, reason) = field_of(rheo::config::load_taylor_green(&f).expect_err(text));
+        assert_eq!(got, field, "{text}: {reason}");
+    }
+}
