@@ -70,8 +70,31 @@ enum Command {
     Converge(RunArgs),
     /// Stability study: a set of hard cases, each stable or stopped with a diagnostic.
     Stability(RunArgs),
-    /// Run every bundled experiment (sweep, droplets, Taylor–Green, convergence, stability)
-    /// into reports/ and write the validation report.
+    /// PIF-parameter map: the protocols at every grid point, heat maps, contours, Jacobian.
+    Map {
+        #[command(flatten)]
+        run: RunArgs,
+        /// Run only the K-th of N slices of the grid (points with index ≡ K−1 mod N).
+        #[arg(long)]
+        shard: Option<rheo::cli::map::Shard>,
+        /// Keep the points already in the output folder and run only the rest.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// Combine `rheo map --shard` folders into one map (table, plots, summary).
+    Merge {
+        /// Output folder of the combined map.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Regenerate the report of the output folder's parent afterwards.
+        #[arg(long)]
+        report: bool,
+    },
+    /// Run every bundled experiment (sweep, droplets, Taylor–Green, convergence, stability,
+    /// PIF map) into reports/ and write the validation report.
     Validate,
     /// Gather every results folder under a path into index.md and a self-contained index.html.
     Report {
@@ -168,6 +191,30 @@ fn main() -> ExitCode {
                 after(run.report, &o.dir)?;
                 Ok(o.run.failure.is_none())
             }),
+        Command::Map { run, shard, resume } => {
+            rheo::cli::map::run(&run.file, run.out.as_deref(), shard, resume).and_then(|o| {
+                rheo::cli::map::print(&o);
+                if o.assembled.is_some() {
+                    after(run.report, &o.dir)?;
+                }
+                Ok(true)
+            })
+        }
+        Command::Merge {
+            out,
+            shards,
+            report,
+        } => rheo::cli::map::merge(&out, &shards).and_then(|a| {
+            println!(
+                "merged {} shards into {}: {} rows; {}",
+                shards.len(),
+                out.display(),
+                a.rows.len(),
+                a.finding
+            );
+            after(report, &out)?;
+            Ok(true)
+        }),
         Command::Validate => rheo::cli::validate::run().and_then(|ok| {
             report(Path::new("reports"))?;
             Ok(ok)

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod converge;
 pub mod droplet;
+pub mod map;
 pub mod oscillate;
 pub mod stability;
 pub mod sweep;

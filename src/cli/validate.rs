@@ -1,17 +1,19 @@
-//! `rheo validate`: every bundled experiment, one after another, into `reports/`; the report
+//! `rheo validate`: every bundled experiment (sweep, droplets, Taylor–Green, convergence,
+//! stability, PIF map), one after another, into `reports/`; the report
 //! is written afterwards by the caller. A protocol that errors is reported and the rest go on.
 
 use anyhow::Result;
 use std::path::Path;
 
 /// The bundled validation set: (command, experiment file).
-pub const BUNDLED: [(&str, &str); 6] = [
+pub const BUNDLED: [(&str, &str); 7] = [
     ("sweep", "experiments/saos.json"),
     ("droplet", "experiments/droplet_static.json"),
     ("oscillate", "experiments/droplet_oscillating.json"),
     ("taylor-green", "experiments/taylor_green.json"),
     ("converge", "experiments/convergence.json"),
     ("stability", "experiments/stability.json"),
+    ("map", "experiments/pif_map.json"),
 ];
 
 /// Run one bundled experiment with the named command; Ok(false) when it ran but a run failed.
@@ -45,6 +47,11 @@ pub fn run_one(command: &str, file: &Path) -> Result<bool> {
         "stability" => {
             let o = super::stability::run(file, None)?;
             super::stability::print(&o);
+            true
+        }
+        "map" => {
+            let o = super::map::run(file, None, None, false)?;
+            super::map::print(&o);
             true
         }
         other => anyhow::bail!("unknown bundled command `{other}`"),

@@ -57,6 +57,9 @@ fn entry_blocks(e: &Entry, out: &mut Vec<Block>) {
         s["rheo_version"].as_str().unwrap_or("unknown")
     )));
     out.push(Block::Config(config_lines(&s["config"])));
+    if let Some(f) = s["finding"].as_str() {
+        out.push(Block::Text(format!("Finding: {f}")));
+    }
     let checks = e.checks();
     if checks.is_empty() {
         out.push(Block::Text(
