@@ -72,3 +72,94 @@ fn pair_forces_conserve_momentum() {
         "Σ F = {total:?} of Σ|F| = {scale}"
     );
 }
+
+/// Φ(r) = ∫_r^x2 f(s) ds, the pair potential of the law (energy).
+fn potential(law: &Pif, r: f64) -> f64 {
+    if r >= law.range {
+        return 0.0;
+    }
+    let q = law.q();
+    let p = (law.range - q).powi(2);
+    law.strength * (((law.range - q).powi(3) - (r - q).powi(3)) / (3.0 * p) - (law.range - r))
+}
+
+/// A PIF fluid released at rest from a 1%-jittered square lattice (24², S = 1e-3, x2 ≈ 2h,
+/// φ = 3, μ = 0.1) for 1000 steps. The square lattice is not an equilibrium of the pair force,
+/// so the fluid does not stay still: it slides toward a lower PIF energy. What must hold is
+/// the mechanics of a viscous fluid with a conservative pair force: the mechanical energy
+/// E_k + U_PIF never rises (viscosity only removes it, pressure does no work on a
+/// divergence-free flow), so E_k stays below the potential energy released, U0 − U; and the
+/// momentum-conserving pressure gradient keeps the total momentum at round-off.
+#[test]
+fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
+    use rheo::engine::isph::{Fluid, Simulation};
+    use rheo::engine::settings::{GradientForm, SolverSettings};
+    let c = common::cloud::<2>(24, 1.5, 0.01, 0.01);
+    let mut s = SolverSettings::default();
+    s.pressure_gradient = GradientForm::SymmetricProduct;
+    // Shifting moves particles without a force, which would change U outside the mechanics.
+    s.shifting.enabled = false;
+    let law = Pif {
+        strength: 1e-3,
+        range: 2.0 * c.kernel.h * 0.999,
+        ratio: 3.0,
+        mass: c.volume,
+    };
+    let forces: Vec<Box<dyn ForceModel<2>>> = vec![Box::new(law)];
+    let fluid = Fluid {
+        density: 1.0,
+        viscosity: 0.1,
+    };
+    let mut sim = Simulation::new(
+        c.domain.clone(),
+        c.pos.clone(),
+        c.l0,
+        c.kernel.h,
+        fluid,
+        s,
+        forces,
+    );
+    let energy = |sim: &mut Simulation<2>| -> f64 {
+        sim.update_pairs();
+        let p = sim.pairs();
+        let u: f64 = (0..sim.len())
+            .flat_map(|i| p.range(i))
+            .map(|k| 0.5 * potential(&law, p.rij[k].norm()))
+            .sum();
+        u
+    };
+    let u0 = energy(&mut sim);
+    let mut previous = 0.0f64;
+    let mut released = 0.0;
+    for step in 1..=1000 {
+        let dt = sim.limits(0.0).min().min(0.01);
+        sim.step(dt).expect("the PIF fluid stays stable");
+        if step % 50 == 0 {
+            let ek = sim.kinetic_energy();
+            released = u0 - energy(&mut sim);
+            let mechanical = ek - released;
+            // Round-off allowance: 1e-9 of the potential energy scale |U0|.
+            assert!(
+                mechanical <= previous + 1e-9 * u0.abs(),
+                "step {step}: E_k + U − U0 rose from {previous:.4e} to {mechanical:.4e}"
+            );
+            assert!(
+                ek <= released,
+                "step {step}: E_k {ek:.3e} exceeds the released {released:.3e}"
+            );
+            previous = mechanical;
+            let momentum: Vect<2> = sim.vel.iter().sum::<Vect<2>>() * law.mass;
+            let scale =
+                law.mass * sim.len() as f64 * (2.0 * ek / (law.mass * sim.len() as f64)).sqrt();
+            assert!(
+                momentum.norm() <= 1e-6 * scale,
+                "step {step}: |P| = {:.3e} against M u_rms = {scale:.3e}",
+                momentum.norm()
+            );
+        }
+    }
+    assert!(
+        released > 0.0,
+        "the fluid relaxed: U fell by {released:.3e}"
+    );
+}

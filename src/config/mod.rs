@@ -5,6 +5,7 @@ pub mod map;
 pub mod patch;
 pub mod study;
 pub mod taylor_green;
+pub mod tune;
 pub mod validate;
 
 use crate::engine::settings::SolverSettings;

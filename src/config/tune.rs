@@ -1,0 +1,111 @@
+//! Tuning files: a target (μ_eff, σ) and an assembled PIF map to search.
+
+use super::{ConfigError, OutputConfig};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The properties to reach.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// Effective viscosity G″/ω at the map's lowest frequency (pressure·time).
+    pub mu_eff: f64,
+    /// Surface tension (force in 2D, force/length in 3D).
+    pub sigma: f64,
+}
+
+/// A tuning file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PifTune {
+    /// Name (also the default output folder name).
+    pub name: String,
+    /// Results folder of an assembled map (`rheo map` or `rheo merge` output).
+    pub map: String,
+    /// The target.
+    pub target: Target,
+    /// Real runs after the interpolated guess, the last of which is the confirmation.
+    #[serde(default = "default_runs")]
+    pub refine_runs: usize,
+    /// Relative error on both properties that counts as reached.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Output settings.
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// Worker threads (default: all cores).
+    #[serde(default)]
+    pub threads: Option<usize>,
+}
+
+fn default_runs() -> usize {
+    3
+}
+fn default_tolerance() -> f64 {
+    0.05
+}
+
+fn invalid(path: &Path, field: &str, reason: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid {
+        path: path.display().to_string(),
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+/// Read and validate a tuning file (the map folder is checked when it is read).
+pub fn load_tune(path: &Path) -> Result<PifTune, ConfigError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: p.clone(),
+        source,
+    })?;
+    let t: PifTune = super::parse(&text, &p)?;
+    if t.name.trim().is_empty() || t.name.contains(['/', '\\']) || t.name.contains("..") {
+        return Err(invalid(
+            path,
+            "name",
+            "must be a non-empty folder name without '/', '\\' or '..'",
+        ));
+    }
+    for (f, v) in [
+        ("target.mu_eff", t.target.mu_eff),
+        ("target.sigma", t.target.sigma),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(invalid(
+                path,
+                f,
+                format!("must be a positive number (got {v})"),
+            ));
+        }
+    }
+    if !(1..=20).contains(&t.refine_runs) {
+        return Err(invalid(
+            path,
+            "refine_runs",
+            format!("must lie in 1..=20 (got {})", t.refine_runs),
+        ));
+    }
+    if !(t.tolerance.is_finite() && t.tolerance > 0.0 && t.tolerance < 1.0) {
+        return Err(invalid(
+            path,
+            "tolerance",
+            format!("must lie in (0, 1) (got {})", t.tolerance),
+        ));
+    }
+    if t.threads == Some(0) {
+        return Err(invalid(path, "threads", "must be at least 1"));
+    }
+    if !Path::new(&t.map).join("map.json").is_file() {
+        return Err(invalid(
+            path,
+            "map",
+            format!(
+                "{} holds no map.json: run `rheo map` (or `rheo merge`) into it first",
+                t.map
+            ),
+        ));
+    }
+    Ok(t)
+}
