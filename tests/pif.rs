@@ -95,8 +95,10 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
     use rheo::engine::isph::{Fluid, Simulation};
     use rheo::engine::settings::{GradientForm, SolverSettings};
     let c = common::cloud::<2>(24, 1.5, 0.01, 0.01);
-    let mut s = SolverSettings::default();
-    s.pressure_gradient = GradientForm::SymmetricProduct;
+    let mut s = SolverSettings {
+        pressure_gradient: GradientForm::SymmetricProduct,
+        ..Default::default()
+    };
     // Shifting moves particles without a force, which would change U outside the mechanics.
     s.shifting.enabled = false;
     let law = Pif {
@@ -110,15 +112,7 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
         density: 1.0,
         viscosity: 0.1,
     };
-    let mut sim = Simulation::new(
-        c.domain.clone(),
-        c.pos.clone(),
-        c.l0,
-        c.kernel.h,
-        fluid,
-        s,
-        forces,
-    );
+    let mut sim = Simulation::new(c.domain, c.pos.clone(), c.l0, c.kernel.h, fluid, s, forces);
     let energy = |sim: &mut Simulation<2>| -> f64 {
         sim.update_pairs();
         let p = sim.pairs();
