@@ -81,6 +81,8 @@ enum Command {
         #[arg(long)]
         resume: bool,
     },
+    /// Find PIF parameters that reach a target (μ_eff, σ) from an assembled map, and confirm.
+    Tune(RunArgs),
     /// Combine `rheo map --shard` folders into one map (table, plots, summary).
     Merge {
         /// Output folder of the combined map.
@@ -200,6 +202,11 @@ fn main() -> ExitCode {
                 Ok(true)
             })
         }
+        Command::Tune(run) => rheo::cli::tune::run(&run.file, run.out.as_deref()).and_then(|o| {
+            rheo::cli::tune::print(&o);
+            after(run.report, &o.dir)?;
+            Ok(o.outside.is_none() && o.steps.last().is_some_and(|s| s.diagnostic.is_none()))
+        }),
         Command::Merge {
             out,
             shards,

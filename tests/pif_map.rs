@@ -170,3 +170,65 @@ fn bad_maps_are_refused_with_the_field() {
         "nothing to measure",
     );
 }
+
+/// Tuning on a small map: a target inside the map is reached within 5% (confirmed by real
+/// runs); a target beyond the map's range is reported as outside, with no run.
+#[test]
+fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
+    let mut v: serde_json::Value = serde_json::from_str(MAP).unwrap();
+    v["grid"][0]["values"] = serde_json::json!([0.003, 0.01, 0.03]);
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("map.json");
+    std::fs::write(&file, v.to_string()).unwrap();
+    let dir = tmp.path().join("map");
+    let a = map::run(&file, Some(&dir), None, false).unwrap();
+    let rows = a.assembled.unwrap().rows;
+    assert!(rows.iter().all(|r| r.status == "ok"));
+    // Aim between grid points: the geometric mean of two neighbouring points' values.
+    let at = |s: f64, phi: f64| {
+        let saos = rows
+            .iter()
+            .find(|r| r.strength == s && r.ratio == phi && r.measurement == "saos")
+            .unwrap();
+        let drop = rows
+            .iter()
+            .find(|r| r.strength == s && r.ratio == phi && r.measurement == "static_droplet")
+            .unwrap();
+        (saos.mu_eff.unwrap(), drop.sigma.unwrap())
+    };
+    let (p, q) = (at(0.01, 2.0), at(0.03, 2.0));
+    let target = ((p.0 * q.0).sqrt(), (p.1 * q.1).sqrt());
+    let tune = |t: (f64, f64), name: &str| {
+        let f = tmp.path().join(format!("{name}.json"));
+        std::fs::write(
+            &f,
+            format!(
+                r#"{{ "name": "{name}", "map": "{}", "target": {{ "mu_eff": {}, "sigma": {} }}, "refine_runs": 3, "threads": 1 }}"#,
+                dir.display(), t.0, t.1
+            ),
+        )
+        .unwrap();
+        rheo::cli::tune::run(&f, Some(&tmp.path().join(name))).unwrap()
+    };
+    let o = tune(target, "inside");
+    assert!(o.outside.is_none());
+    let last = o.steps.last().unwrap();
+    assert!(last.kind.starts_with("run"), "the answer is a real run");
+    let (m, s) = (last.mu_eff.unwrap(), last.sigma.unwrap());
+    assert!(
+        (m / target.0 - 1.0).abs() <= 0.05,
+        "mu_eff {m} against {}",
+        target.0
+    );
+    assert!(
+        (s / target.1 - 1.0).abs() <= 0.05,
+        "sigma {s} against {}",
+        target.1
+    );
+    let far = tune((target.0, 1e3 * target.1), "outside");
+    assert!(far
+        .outside
+        .as_deref()
+        .is_some_and(|w| w.contains("outside the mapped region")));
+    assert!(far.steps.is_empty());
+}

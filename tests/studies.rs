@@ -142,3 +142,38 @@ fn bad_taylor_green_files_are_refused_with_the_field() {
         assert_eq!(got, field, "{text}: {reason}");
     }
 }
+
+#[test]
+fn bad_tuning_files_are_refused_with_the_field() {
+    let cases = [
+        (
+            r#"{ "name": "t", "map": "no/such/folder", "target": { "mu_eff": 0.1, "sigma": 0.3 } }"#,
+            "map",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "mu_eff": -0.1, "sigma": 0.3 } }"#,
+            "target.mu_eff",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "mu_eff": 0.1, "sigma": 0 } }"#,
+            "target.sigma",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "mu_eff": 0.1, "sigma": 0.3 }, "tolerance": 2 }"#,
+            "tolerance",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "mu_eff": 0.1, "sigma": 0.3 }, "refine_runs": 0 }"#,
+            "refine_runs",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "mu_eff": 0.1, "sigma": 0.3, "g": 1 } }"#,
+            "target.g",
+        ),
+    ];
+    for (text, field) in cases {
+        let (_d, f) = write(text);
+        let (got, reason) = field_of(rheo::config::tune::load_tune(&f).expect_err(text));
+        assert_eq!(got, field, "{text}: {reason}");
+    }
+}

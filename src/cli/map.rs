@@ -262,7 +262,8 @@ pub struct MapRecord {
     pub map: PifMap,
 }
 
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
+/// Read a JSON file into `T`, naming the file on error.
+pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
@@ -418,7 +419,7 @@ pub struct Assembled {
 }
 
 /// Per-point summary used by the maps: μ_eff and G′ at the lowest ω, σ (static, else oscillating).
-fn point_values(rows: &[MapRow]) -> (Option<f64>, Option<f64>, Option<f64>) {
+pub fn point_values(rows: &[MapRow]) -> (Option<f64>, Option<f64>, Option<f64>) {
     let saos = rows
         .iter()
         .filter(|r| r.measurement == "saos" && r.omega.is_some())
@@ -435,11 +436,10 @@ fn point_values(rows: &[MapRow]) -> (Option<f64>, Option<f64>, Option<f64>) {
     )
 }
 
-/// Build the table, heat maps, contours, Jacobian and summary of a folder from its point files.
-pub fn assemble(dir: &Path) -> Result<Assembled> {
+/// The map record of a folder and its point files, every point present.
+pub fn read_points(dir: &Path) -> Result<(MapRecord, Vec<PointRecord>)> {
     let record: MapRecord = read_json(&dir.join("map.json"))?;
-    let map = &record.map;
-    let points = map.points();
+    let points = record.map.points();
     let mut recs = Vec::new();
     let mut missing = Vec::new();
     for p in &points {
@@ -457,6 +457,14 @@ pub fn assemble(dir: &Path) -> Result<Assembled> {
             &missing[..missing.len().min(8)]
         );
     }
+    Ok((record, recs))
+}
+
+/// Build the table, heat maps, contours, Jacobian and summary of a folder from its point files.
+pub fn assemble(dir: &Path) -> Result<Assembled> {
+    let (record, recs) = read_points(dir)?;
+    let map = &record.map;
+    let points = map.points();
     let rows: Vec<MapRow> = recs.iter().flat_map(|r| r.rows.clone()).collect();
     write_csv_and_parquet(
         &rows.iter().map(MapRow::to_row).collect::<Vec<_>>(),

@@ -8,6 +8,7 @@ pub mod oscillate;
 pub mod stability;
 pub mod sweep;
 pub mod taylor_green;
+pub mod tune;
 pub mod validate;
 
 use crate::config::OutputConfig;

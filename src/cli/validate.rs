@@ -1,12 +1,12 @@
 //! `rheo validate`: every bundled experiment (sweep, droplets, Taylor–Green, convergence,
-//! stability, PIF map), one after another, into `reports/`; the report
+//! stability, PIF map and tuning), one after another, into `reports/`; the report
 //! is written afterwards by the caller. A protocol that errors is reported and the rest go on.
 
 use anyhow::Result;
 use std::path::Path;
 
 /// The bundled validation set: (command, experiment file).
-pub const BUNDLED: [(&str, &str); 7] = [
+pub const BUNDLED: [(&str, &str); 8] = [
     ("sweep", "experiments/saos.json"),
     ("droplet", "experiments/droplet_static.json"),
     ("oscillate", "experiments/droplet_oscillating.json"),
@@ -14,6 +14,8 @@ pub const BUNDLED: [(&str, &str); 7] = [
     ("converge", "experiments/convergence.json"),
     ("stability", "experiments/stability.json"),
     ("map", "experiments/pif_map.json"),
+    // Reads the map just written.
+    ("tune", "experiments/pif_tune.json"),
 ];
 
 /// Run one bundled experiment with the named command; Ok(false) when it ran but a run failed.
@@ -53,6 +55,11 @@ pub fn run_one(command: &str, file: &Path) -> Result<bool> {
             let o = super::map::run(file, None, None, false)?;
             super::map::print(&o);
             true
+        }
+        "tune" => {
+            let o = super::tune::run(file, None)?;
+            super::tune::print(&o);
+            o.outside.is_none()
         }
         other => anyhow::bail!("unknown bundled command `{other}`"),
     })

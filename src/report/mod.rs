@@ -106,12 +106,13 @@ impl Entry {
 }
 
 /// Order in which protocols appear.
-pub const KIND_ORDER: [&str; 7] = [
+pub const KIND_ORDER: [&str; 8] = [
     "saos",
     "static_droplet",
     "oscillating_droplet",
     "taylor_green",
     "map",
+    "tune",
     "convergence",
     "stability",
 ];
