@@ -165,7 +165,10 @@ pub fn experiment_at(
     let (pif, gamma) = map.at(p);
     let mut point = json!({ "fluid": { "pif": pif } });
     if let (Some(g), false) = (gamma, kind == CaseKind::Saos) {
-        point["surface_tension"] = json!({ "model": "pismf", "gamma": g });
+        // A merge patch merges objects: null out the other models' fields so the result is
+        // PISMF alone whatever the file's model was.
+        point["surface_tension"] =
+            json!({ "model": "pismf", "gamma": g, "sigma": null, "curvature": null });
     }
     let own = m.patch.clone().unwrap_or(Value::Null);
     let label = format!(
