@@ -324,6 +324,12 @@ pub fn run(
         }
     }
     write_json(&record_file, &record)?;
+    if !resume {
+        // A fresh run owns its folder: no point file of an earlier map may be merged later.
+        let pts = dir.join("points");
+        std::fs::remove_dir_all(&pts).with_context(|| format!("clearing {}", pts.display()))?;
+        std::fs::create_dir_all(&pts).with_context(|| format!("creating {}", pts.display()))?;
+    }
     let points = map.points();
     let mine: Vec<usize> = points
         .iter()

@@ -381,6 +381,9 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
         )?;
         in_range("equilibrium.average_fraction", q.average_fraction, 0.0, 1.0)?;
     }
+    positive("checks.sigma_relative", e.checks.sigma_relative)?;
+    positive("checks.period_relative", e.checks.period_relative)?;
+    positive("checks.damping_relative", e.checks.damping_relative)?;
     solver(&e.solver)?;
     output(&e.output)?;
     threads(e.threads)
