@@ -292,10 +292,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<ConvergeOutcome> {
     let dir = super::results_folder(&study.name, &study.output, out);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let labels: Vec<String> = study.series().into_iter().map(|s| s.label).collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(study.threads.unwrap_or(0))
-        .build()
-        .context("starting the thread pool")?;
+    let pool = super::pool(study.threads)?;
     let mut points = Vec::new();
     // One run at a time, each with every thread: the wall times are the cost a user would pay.
     for (label, row) in labels.iter().zip(&exps) {

@@ -25,6 +25,14 @@ pub fn results_folder(name: &str, output: &OutputConfig, out: Option<&Path>) -> 
     }
 }
 
+/// A rayon pool of `threads` workers (None: all cores).
+pub fn pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| anyhow::anyhow!("starting the thread pool: {e}"))
+}
+
 /// Run `work` on every item on a pool of `threads` workers (0 = all cores) and hand each result
 /// to `done` on the calling thread as it finishes. All file writing belongs in `done`, off the
 /// pool, so that a library's own parallelism never waits on work queued behind a lock.
@@ -34,10 +42,7 @@ pub fn run_parallel<T: Sync, R: Send>(
     work: impl Fn(&T) -> R + Sync,
     mut done: impl FnMut(R),
 ) -> anyhow::Result<()> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| anyhow::anyhow!("starting the thread pool: {e}"))?;
+    let pool = pool(threads)?;
     let (tx, rx) = mpsc::channel::<R>();
     std::thread::scope(|scope| {
         let (pool, work) = (&pool, &work);

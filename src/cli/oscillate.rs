@@ -168,10 +168,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<OscillateOutcome> {
     let dir = super::results_folder(&exp.name, &exp.output, out);
     std::fs::create_dir_all(dir.join("series"))
         .with_context(|| format!("creating {}", dir.display()))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(exp.threads.unwrap_or(0))
-        .build()
-        .context("starting the thread pool")?;
+    let pool = super::pool(exp.threads)?;
     let run = pool.install(|| match exp.dimension {
         3 => oscillating_droplet::run::<3>(&exp, &dir),
         _ => oscillating_droplet::run::<2>(&exp, &dir),

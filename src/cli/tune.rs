@@ -225,10 +225,7 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<TuneOutcome> {
             wall_s: 0.0,
             particles_steps: (0, 0),
         });
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(tune.threads.unwrap_or(0))
-            .build()
-            .context("starting the thread pool")?;
+        let pool = super::pool(tune.threads)?;
         let mut guess = (p, mu, sg);
         for k in 0..tune.refine_runs {
             let point = Point {
