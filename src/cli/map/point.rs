@@ -1,0 +1,234 @@
+//! One map point: its rows of the long table and the runs that fill them.
+
+use crate::config::map::{PifMap, Point};
+use crate::config::study::Experiment;
+use crate::config::PifConfig;
+use crate::physics::pif::Pif;
+use rheo_analysis::table::{Row, Value};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One row of the long-form table: one measurement at one point.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MapRow {
+    /// Point index.
+    pub point: usize,
+    /// PIF strength S (force).
+    pub strength: f64,
+    /// PIF range x2 (length).
+    pub range: f64,
+    /// PIF ratio φ.
+    pub ratio: f64,
+    /// PISMF γ, where set.
+    pub gamma: Option<f64>,
+    /// `saos`, `static_droplet` or `oscillating_droplet`.
+    pub measurement: String,
+    /// ω of a SAOS row (1/time).
+    pub omega: Option<f64>,
+    /// G′ (pressure).
+    pub g_storage: Option<f64>,
+    /// G″ (pressure).
+    pub g_loss: Option<f64>,
+    /// tan δ.
+    pub tan_delta: Option<f64>,
+    /// μ_eff = G″/ω (pressure·time).
+    pub mu_eff: Option<f64>,
+    /// I3/I1.
+    pub i3_over_i1: Option<f64>,
+    /// σ measured: Δp·R from the PPE pressure (static) or from the Rayleigh frequency.
+    pub sigma: Option<f64>,
+    /// Static σ with the analytic PIF bulk pressure added to the inner pressure.
+    pub sigma_plus_pif_pressure: Option<f64>,
+    /// Virial first guess of σ (physics.md).
+    pub sigma_virial: f64,
+    /// Virial PIF bulk pressure P_PIF (pressure).
+    pub p_pif_virial: f64,
+    /// `ok` or `failed`.
+    pub status: String,
+    /// The diagnostic of a failed run.
+    pub diagnostic: String,
+    /// Particles.
+    pub particles: usize,
+    /// Steps.
+    pub steps: usize,
+    /// Wall time (s).
+    pub wall_s: f64,
+}
+
+impl MapRow {
+    /// The table row, columns in README order.
+    pub fn to_row(&self) -> Row {
+        let o = |x: Option<f64>| Value::F64(x.unwrap_or(f64::NAN));
+        let cols: Vec<(&str, Value)> = vec![
+            ("point", self.point.into()),
+            ("S", self.strength.into()),
+            ("x2", self.range.into()),
+            ("phi", self.ratio.into()),
+            ("gamma", o(self.gamma)),
+            ("measurement", self.measurement.clone().into()),
+            ("omega", o(self.omega)),
+            ("G_storage", o(self.g_storage)),
+            ("G_loss", o(self.g_loss)),
+            ("tan_delta", o(self.tan_delta)),
+            ("mu_eff", o(self.mu_eff)),
+            ("i3_over_i1", o(self.i3_over_i1)),
+            ("sigma", o(self.sigma)),
+            ("sigma_plus_pif_pressure", o(self.sigma_plus_pif_pressure)),
+            ("sigma_virial", self.sigma_virial.into()),
+            ("p_pif_virial", self.p_pif_virial.into()),
+            ("status", self.status.clone().into()),
+            ("diagnostic", self.diagnostic.clone().into()),
+            ("particles", self.particles.into()),
+            ("steps", self.steps.into()),
+            ("wall_s", self.wall_s.into()),
+            (
+                "us_per_particle_step",
+                (1e6 * self.wall_s / (self.particles * self.steps).max(1) as f64).into(),
+            ),
+        ];
+        cols.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+    }
+}
+
+/// What one point produced (the content of `points/<index>.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PointRecord {
+    /// The point.
+    pub point: Point,
+    /// Its rows.
+    pub rows: Vec<MapRow>,
+}
+
+fn pif_law(p: &PifConfig, l0: f64, d: usize, density: f64) -> (Pif, f64) {
+    let law = Pif {
+        strength: p.strength,
+        range: p.range,
+        ratio: p.ratio,
+        mass: density * l0.powi(d as i32),
+    };
+    (law, 1.0 / l0.powi(d as i32))
+}
+
+/// Run every measurement of one point.
+pub fn run_point(map: &PifMap, point: &Point, exps: &[Experiment], folder: &Path) -> PointRecord {
+    let (pif, gamma) = map.at(point);
+    let base = MapRow {
+        point: point.index,
+        strength: pif.strength,
+        range: pif.range,
+        ratio: pif.ratio,
+        gamma,
+        ..Default::default()
+    };
+    let mut rows = Vec::new();
+    for exp in exps {
+        match exp {
+            Experiment::Saos(e) => {
+                let l0 = e.domain.length[0] / e.domain.particles[0] as f64;
+                let (law, n) = pif_law(&pif, l0, e.dimension, e.fluid.density);
+                for w in e.saos.omega.values() {
+                    let run = match e.dimension {
+                        3 => crate::protocols::saos::run::<3>(e, w, &|_, _, _| {}, None),
+                        _ => crate::protocols::saos::run::<2>(e, w, &|_, _, _| {}, None),
+                    };
+                    let r = crate::cli::sweep::analyse(e, run);
+                    let m = r.moduli;
+                    rows.push(MapRow {
+                        measurement: "saos".into(),
+                        omega: Some(w),
+                        g_storage: m.map(|m| m.g_storage),
+                        g_loss: m.map(|m| m.g_loss),
+                        tan_delta: m.map(|m| m.tan_delta),
+                        mu_eff: m.map(|m| m.g_loss / w),
+                        i3_over_i1: r.i3_over_i1,
+                        sigma_virial: law.virial_sigma(e.dimension, n),
+                        p_pif_virial: law.virial_pressure(e.dimension, n),
+                        status: if r.run.failure.is_some() {
+                            "failed"
+                        } else {
+                            "ok"
+                        }
+                        .into(),
+                        diagnostic: r.run.failure.clone().unwrap_or_default(),
+                        particles: r.run.particles,
+                        steps: r.run.steps,
+                        wall_s: r.run.wall_s,
+                        ..base.clone()
+                    });
+                }
+            }
+            Experiment::StaticDroplet(e) => {
+                let (law, n) = pif_law(&pif, e.droplet.spacing, e.dimension, e.fluid.density);
+                let r = match e.dimension {
+                    3 => crate::protocols::static_droplet::run::<3>(e, e.droplet.radius, folder),
+                    _ => crate::protocols::static_droplet::run::<2>(e, e.droplet.radius, folder),
+                };
+                let ok = r.failure.is_none();
+                // σ = Δp R in 2D, Δp R/2 in 3D.
+                let geometry = if e.dimension == 2 {
+                    r.radius
+                } else {
+                    r.radius / 2.0
+                };
+                let p_pif = law.virial_pressure(e.dimension, n);
+                rows.push(MapRow {
+                    measurement: "static_droplet".into(),
+                    sigma: ok.then_some(r.sigma),
+                    sigma_plus_pif_pressure: ok.then_some(r.sigma + p_pif * geometry),
+                    sigma_virial: law.virial_sigma(e.dimension, n),
+                    p_pif_virial: p_pif,
+                    status: if ok { "ok" } else { "failed" }.into(),
+                    diagnostic: r.failure.clone().unwrap_or_default(),
+                    particles: r.cost.particles,
+                    steps: r.cost.steps,
+                    wall_s: r.cost.wall_s,
+                    ..base.clone()
+                });
+            }
+            Experiment::OscillatingDroplet(e) => {
+                let (law, n) = pif_law(&pif, e.droplet.spacing, e.dimension, e.fluid.density);
+                let r = match e.dimension {
+                    3 => crate::protocols::oscillating_droplet::run::<3>(e, folder),
+                    _ => crate::protocols::oscillating_droplet::run::<2>(e, folder),
+                };
+                let m = crate::cli::oscillate::measure(e, &r);
+                let ok = r.failure.is_none();
+                rows.push(MapRow {
+                    measurement: "oscillating_droplet".into(),
+                    sigma: m.sigma.filter(|_| ok),
+                    sigma_virial: law.virial_sigma(e.dimension, n),
+                    p_pif_virial: law.virial_pressure(e.dimension, n),
+                    status: if ok { "ok" } else { "failed" }.into(),
+                    diagnostic: r.failure.clone().unwrap_or_default(),
+                    particles: r.cost.particles,
+                    steps: r.cost.steps,
+                    wall_s: r.cost.wall_s,
+                    ..base.clone()
+                });
+            }
+            Experiment::TaylorGreen(_) => {}
+        }
+    }
+    PointRecord {
+        point: point.clone(),
+        rows,
+    }
+}
+
+/// Per-point summary used by the maps: μ_eff and G′ at the lowest ω, σ (static, else oscillating).
+pub fn point_values(rows: &[MapRow]) -> (Option<f64>, Option<f64>, Option<f64>) {
+    let saos = rows
+        .iter()
+        .filter(|r| r.measurement == "saos" && r.omega.is_some())
+        .min_by(|a, b| a.omega.unwrap_or(0.0).total_cmp(&b.omega.unwrap_or(0.0)));
+    let sigma = rows
+        .iter()
+        .find(|r| r.measurement == "static_droplet")
+        .or_else(|| rows.iter().find(|r| r.measurement == "oscillating_droplet"))
+        .and_then(|r| r.sigma);
+    (
+        saos.and_then(|r| r.mu_eff),
+        saos.and_then(|r| r.g_storage),
+        sigma,
+    )
+}
