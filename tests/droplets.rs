@@ -50,7 +50,7 @@ fn csf_static_drop_obeys_young_laplace() {
 }
 
 /// CSF drop released as a mode-2 ellipse at a resolution coarser than Adami et al.'s (1/80
-/// against 1/120): the natural period within 5% of Rayleigh's.
+/// against 1/120): the natural period within 5% of Rayleigh's, the damping near Lamb's.
 #[test]
 fn csf_oscillating_drop_rings_at_the_rayleigh_period() {
     let exp = experiment(
@@ -75,6 +75,16 @@ fn csf_oscillating_drop_rings_at_the_rayleigh_period() {
         4.0 * 0.04 / (r.radius * r.radius)
     );
     assert!(err.abs() < 0.05, "period error {:+.2}%", 100.0 * err);
+    // Free-surface scenes use the central viscous operator, whose local dissipation is the
+    // Newtonian 2ν e:e, so the stress-free surface needs no extra term: Lamb's 4ν/R² within
+    // 25% (the Laplacian form, which dissipates only ν|∇u|², measured −62%). What remains is
+    // the surface layer's truncated support.
+    let lamb = 4.0 * 0.04 / (r.radius * r.radius);
+    assert!(
+        (fit.rate / lamb - 1.0).abs() < 0.25,
+        "damping {} against Lamb's {lamb}",
+        fit.rate
+    );
     // The FFT peak agrees with the fit to its resolution (a few per cent over 2.5 periods).
     let fft = r.omega_fft.expect("fft");
     assert!(

@@ -4,7 +4,7 @@ mod common;
 use common::{cloud, gain, rel_l2, Cloud};
 use rheo::engine::domain::Vect;
 use rheo::engine::operators::{
-    divergence, laplacian_correction, neg_laplacian_values, pressure_gradient,
+    central_viscous, divergence, laplacian_correction, neg_laplacian_values, pressure_gradient,
 };
 use rheo::engine::ppe::{solve_periodic, PpeWorkspace};
 use rheo::engine::settings::{GradientForm, SolverSettings};
@@ -71,6 +71,46 @@ fn renormalised_laplacian_removes_the_bias_in_3d() {
     assert!(
         cor.abs() < 1e-2 && cor.abs() < 0.5 * raw.abs(),
         "raw {raw}, corrected {cor}"
+    );
+}
+
+/// The central viscous operator is ∇²u + 2∇(∇·u): a shear wave u = (sin 2πy, 0) feels
+/// −4π² u, a compression wave u = (sin 2πx, 0) three times that. It samples the lattice's
+/// fourth moments, which a square lattice does not make isotropic at small h: the shear gain
+/// is measured at −19% for h = 1.5 L0, and the bias must shrink as the support grows (within
+/// 5% for both waves at h = 2.5 L0).
+#[test]
+fn central_viscous_operator_is_the_laplacian_plus_twice_grad_div() {
+    let gains = |h_over_dx: f64| -> [f64; 2] {
+        let c = cloud::<2>(48, h_over_dx, 0.01, 0.0);
+        let mut out = vec![Vect::<2>::zeros(); c.pos.len()];
+        [(1usize, 1.0), (0usize, 3.0)].map(|(axis, factor)| {
+            let u: Vec<Vect<2>> = c
+                .pos
+                .iter()
+                .map(|r| Vect::<2>::new((2.0 * PI * r[axis]).sin(), 0.0))
+                .collect();
+            central_viscous(&c.pairs, c.volume, &u, &mut out);
+            let got: Vec<f64> = out.iter().map(|a| a[0]).collect();
+            let exact: Vec<f64> = u.iter().map(|v| -factor * 4.0 * PI * PI * v[0]).collect();
+            // No force across the wave, and the field is the wave's shape, not just its mean.
+            assert!(out.iter().all(|a| a[1].abs() < 1e-9 * 4.0 * PI * PI));
+            assert!((rel_l2(&got, &exact) - (gain(&got, &exact) - 1.0).abs()).abs() < 1e-3);
+            gain(&got, &exact) - 1.0
+        })
+    };
+    let coarse = gains(1.5);
+    let wide = gains(2.5);
+    println!("gain errors (shear, compression): h = 1.5 L0 {coarse:+.4?}, h = 2.5 L0 {wide:+.4?}");
+    assert!(
+        coarse[1].abs() < 0.05,
+        "compression at h = 1.5 L0: {}",
+        coarse[1]
+    );
+    assert!(wide.iter().all(|g| g.abs() < 0.05), "h = 2.5 L0: {wide:?}");
+    assert!(
+        wide[0].abs() < 0.5 * coarse[0].abs(),
+        "shear bias does not shrink"
     );
 }
 

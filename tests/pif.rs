@@ -157,3 +157,49 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
         "the fluid relaxed: U fell by {released:.3e}"
     );
 }
+
+/// The mechanical pressure the static drop adds to the PPE pressure: inside a drop cut from
+/// the lattice, the measured pair virial equals the lattice sum Σ_j r_j f(r_j) / (2 d V) over
+/// one particle's lattice partners, the exact virial of an infinite lattice.
+#[test]
+fn drop_virial_pressure_is_the_lattice_sum() {
+    use rheo::config::{self, droplet::DropletExperiment};
+    let text = r#"{"name": "t", "dimension": 2,
+        "fluid": {"density": 1.2, "viscosity": 0.05,
+                  "pif": {"strength": 0.002, "range": 0.027, "ratio": 2.0}},
+        "surface_tension": {"model": "none"},
+        "droplet": {"radius": 0.2, "spacing": 0.01, "box": 1.0},
+        "kernel": {"h_over_dx": 1.5}}"#;
+    let exp: DropletExperiment = config::parse(text, "<test>").unwrap();
+    config::validate::droplet(&exp, false).unwrap();
+    let mut sim = rheo::protocols::droplet::build::<2>(&exp, 0.2, false);
+    sim.update_pairs();
+    let c = rheo::protocols::droplet::centre(&sim);
+    let measured = sim.virial_pressure(|i| (sim.pos[i] - c).norm() < 0.1);
+    let l0 = 0.01;
+    let law = Pif {
+        strength: 0.002,
+        range: 0.027,
+        ratio: 2.0,
+        mass: 1.2 * l0 * l0,
+    };
+    let mut sum = 0.0;
+    for a in -5i32..=5 {
+        for b in -5i32..=5 {
+            let r = l0 * ((a * a + b * b) as f64).sqrt();
+            if r > 0.0 {
+                sum += r * law.pair_force(r);
+            }
+        }
+    }
+    let lattice = sum / (2.0 * 2.0 * l0 * l0);
+    println!(
+        "virial pressure {measured:.6e}, lattice sum {lattice:.6e}, continuum guess {:.6e}",
+        law.virial_pressure(2, 1.0 / (l0 * l0))
+    );
+    assert!(lattice < 0.0, "this law is cohesive at the lattice spacing");
+    assert!(
+        (measured / lattice - 1.0).abs() < 1e-9,
+        "measured {measured} against {lattice}"
+    );
+}

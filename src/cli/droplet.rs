@@ -43,6 +43,7 @@ pub fn table_row(exp: &DropletExperiment, r: &StaticRun) -> Row {
         ("radius_nominal", r.radius_nominal.into()),
         ("radius", r.radius.into()),
         ("p_inner", r.p_inner.into()),
+        ("p_virial", r.p_virial.into()),
         ("p_inner_std", r.p_inner_std.into()),
         (
             "laplace_jump_expected",
@@ -103,6 +104,7 @@ fn write_run_files(exp: &DropletExperiment, r: &StaticRun, dir: &Path) -> Result
                 ("kinetic_energy".to_string(), s.kinetic_energy.into()),
                 ("u_max".to_string(), s.u_max.into()),
                 ("p_inner".to_string(), s.p_inner.into()),
+                ("p_virial".to_string(), s.p_virial.into()),
             ]
         })
         .collect();
@@ -312,10 +314,11 @@ pub fn print(o: &StaticOutcome) {
         _ => "-".into(),
     };
     println!(
-        "{:>8} {:>8} {:>11} {:>11} {:>11} {:>9} {:>10} {:>6} {:>7} {:>8} {:>7}  status",
+        "{:>8} {:>8} {:>11} {:>11} {:>11} {:>11} {:>9} {:>10} {:>6} {:>7} {:>8} {:>7}  status",
         "R",
         "R_eq",
         "dp",
+        "p_virial",
         "sigma",
         "expected",
         "error",
@@ -327,10 +330,11 @@ pub fn print(o: &StaticOutcome) {
     );
     for r in &o.runs {
         println!(
-            "{:>8.4} {:>8.4} {:>11.4e} {:>11.4e} {:>11} {:>9} {:>10.3e} {:>6} {:>7} {:>8.1} {:>7.2}  {}",
+            "{:>8.4} {:>8.4} {:>11.4e} {:>11.4e} {:>11.4e} {:>11} {:>9} {:>10.3e} {:>6} {:>7} {:>8.1} {:>7.2}  {}",
             r.radius_nominal,
             r.radius,
             r.p_inner,
+            r.p_virial,
             r.sigma,
             fmt(expected),
             err(sigma_error(r.sigma, expected).filter(|_| r.failure.is_none())),

@@ -4,7 +4,7 @@
 use super::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
 use super::taylor_green::TaylorGreenExperiment;
 use super::{KernelConfig, OmegaSpec, SaosExperiment};
-use crate::engine::settings::SolverSettings;
+use crate::engine::settings::{SolverSettings, ViscousIntegration, ViscousOperator};
 
 /// (dotted field path, reason).
 pub type Refusal = (String, String);
@@ -49,6 +49,14 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
         return refuse(
             "solver.eta2_over_h2",
             format!("must lie in [0, 1) (got {})", s.eta2_over_h2),
+        );
+    }
+    if s.viscous_operator == ViscousOperator::Central
+        && s.viscous_integration == ViscousIntegration::Implicit
+    {
+        return refuse(
+            "solver.viscous_operator",
+            "\"central\" is integrated explicitly only: set solver.viscous_integration to \"explicit\" or \"auto\"",
         );
     }
     in_range("solver.cfl", s.cfl, 0.0, 1.0)?;

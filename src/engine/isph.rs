@@ -9,7 +9,7 @@ use super::linear_solve::{self, SolveStats};
 use super::neighbours::{build_pairs, Pairs};
 use super::operators;
 use super::ppe;
-use super::settings::{SolverSettings, ViscousIntegration};
+use super::settings::{SolverSettings, ViscousIntegration, ViscousOperator};
 use super::shifting::{shift_vectors, SurfaceBand};
 use super::sparse::{Pattern, SymOp};
 use super::timestep::TimestepLimits;
@@ -153,7 +153,8 @@ impl<const D: usize> Simulation<D> {
             l0,
             volume,
             fluid,
-            settings,
+            // A scene with a free surface resolves its settings before (protocols::droplet).
+            settings: settings.resolved(false),
             forces,
             vel: vec![Vect::<D>::zeros(); n],
             pressure: vec![0.0; n],
@@ -240,6 +241,41 @@ impl<const D: usize> Simulation<D> {
             .map(|f| f.timestep_limit(self.fluid.density, self.kernel.h))
             .fold(f64::INFINITY, f64::min);
         limits
+    }
+
+    /// Mean pair-force virial pressure (pressure) of the particles `select` picks, from the
+    /// last step's pairs: Σ_i ½ Σ_j r_ij·F_ij / (d N V). The PPE pressure of a fluid with pair
+    /// forces is only part of its mechanical pressure; this is the rest. 0 with no pair force.
+    pub fn virial_pressure(&self, select: impl Fn(usize) -> bool) -> f64 {
+        let n = self.len();
+        if self.work.pairs.len() != n {
+            return 0.0;
+        }
+        let ctx = ForceContext {
+            pos: &self.pos,
+            vel: &self.vel,
+            pairs: &self.work.pairs,
+            volume: self.volume,
+            density: self.fluid.density,
+            t: self.t,
+            kernel: &self.kernel,
+            l0: self.l0,
+            surface: self.free_surface.map(|_| self.surface.as_slice()),
+            // Before the first step the engine has no Shepard gradients: models compute them.
+            shepard_gradient: (self.free_surface.is_some() && self.work.normal.len() == n)
+                .then_some(self.work.normal.as_slice()),
+        };
+        let mut w = vec![0.0; n];
+        for f in &self.forces {
+            f.add_virial(&ctx, &mut w);
+        }
+        let (sum, count) = (0..n)
+            .filter(|&i| select(i))
+            .fold((0.0, 0usize), |(s, c), i| (s + w[i], c + 1));
+        if count == 0 {
+            return 0.0;
+        }
+        sum / (D as f64 * count as f64 * self.volume)
     }
 
     /// Neighbour pairs of the last step (empty before the first).
@@ -465,6 +501,21 @@ impl<const D: usize> Simulation<D> {
                 .extend(self.vel.iter().zip(&w.acc).map(|(u, a)| u + a * dt));
             return Ok(0);
         }
+        if self.settings.viscous_operator == ViscousOperator::Central {
+            // Heun with the central operator L (validation refuses it with Crank–Nicolson):
+            // ũ = u^n + Δt (νL u^n + a), u* = u^n + Δt (ν(L u^n + L ũ)/2 + a).
+            let mut l1 = vec![Vect::<D>::zeros(); n];
+            operators::central_viscous(&w.pairs, self.volume, &self.vel, &mut l1);
+            let tilde: Vec<Vect<D>> = (0..n)
+                .map(|i| self.vel[i] + (l1[i] * nu + w.acc[i]) * dt)
+                .collect();
+            let mut l2 = vec![Vect::<D>::zeros(); n];
+            operators::central_viscous(&w.pairs, self.volume, &tilde, &mut l2);
+            w.ustar.extend(
+                (0..n).map(|i| self.vel[i] + ((l1[i] + l2[i]) * (0.5 * nu) + w.acc[i]) * dt),
+            );
+            return Ok(0);
+        }
         // ∇²u^n per component, column-major n×D in w.rhs.
         w.col.resize(n, 0.0);
         w.rhs.resize(n * D, 0.0);
@@ -496,7 +547,7 @@ impl<const D: usize> Simulation<D> {
                 }));
                 Ok(0)
             }
-            ViscousIntegration::Implicit => {
+            ViscousIntegration::Implicit | ViscousIntegration::Auto => {
                 // Crank–Nicolson: (I − Δt/2 ν∇²) u* = u^n + Δt/2 ν∇²u^n + Δt a.
                 let theta = 0.5 * dt * nu;
                 w.x.resize(n * D, 0.0);

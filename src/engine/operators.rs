@@ -15,6 +15,29 @@ pub fn shepard<const D: usize>(pairs: &Pairs<D>, volume: f64, w0: f64, out: &mut
     });
 }
 
+/// The central viscous operator per unit ν, 2(d+2) Σ_j V F_ij (u_ij·r̂_ij) r̂_ij (1/time·velocity
+/// per length²): ∇²u + 2∇(∇·u) in the bulk; a pair dashpot, so momentum is kept.
+pub fn central_viscous<const D: usize>(
+    pairs: &Pairs<D>,
+    volume: f64,
+    vel: &[Vect<D>],
+    out: &mut [Vect<D>],
+) {
+    let k = 2.0 * (D as f64 + 2.0) * volume;
+    out.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let mut s = Vect::<D>::zeros();
+        for p in pairs.range(i) {
+            let r = pairs.rij[p];
+            let r2 = r.norm_squared();
+            if r2 > 0.0 {
+                let uij = vel[i] - vel[pairs.j[p] as usize];
+                s += r * (pairs.lap[p] * uij.dot(&r) / r2);
+            }
+        }
+        *a = s * k;
+    });
+}
+
 /// Second-moment renormalisation c_i = −d / Σ_j V r_ij² F_ij of the Laplacian (1 on a continuum).
 pub fn laplacian_correction<const D: usize>(pairs: &Pairs<D>, volume: f64, out: &mut [f64]) {
     out.par_iter_mut().enumerate().for_each(|(i, c)| {

@@ -23,6 +23,24 @@ pub enum ViscousIntegration {
     Implicit,
     /// Heun (second order, explicit; obeys the viscous limit).
     Explicit,
+    /// Explicit with the central operator, else implicit (see `SolverSettings::resolved`).
+    Auto,
+}
+
+/// Discrete form of the viscous term ν∇²u.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousOperator {
+    /// Morris et al. 1997: 2ν Σ V F_ij u_ij, renormalised; dissipates ν|∇u|² locally.
+    Laplacian,
+    /// Monaghan 2005 / Cleary: 2(d+2)ν Σ V F_ij (u_ij·r̂)r̂, ν(∇²u + 2∇∇·u) in the bulk. Its
+    /// local dissipation is 2ν e:e, the Newtonian one, so a free surface needs no extra
+    /// stress-free term (Lamb's damping of an oscillating drop). Explicit integration only.
+    Central,
+    /// Central in free-surface scenes (unless integration is set to implicit), Laplacian in
+    /// periodic ones: on a square lattice at h = 1.5 L0 the central form's shear gain is −19%
+    /// (its fourth lattice moments are not isotropic), which SAOS would see in G″.
+    Auto,
 }
 
 /// Fickian particle shifting (Lind et al. 2012).
@@ -67,6 +85,8 @@ pub struct SolverSettings {
     pub eta2_over_h2: f64,
     /// Viscous time integration.
     pub viscous_integration: ViscousIntegration,
+    /// Viscous operator (`central` cannot be integrated implicitly).
+    pub viscous_operator: ViscousOperator,
     /// Particle shifting.
     pub shifting: Shifting,
     /// Δt_CFL = cfl · L0 / u_max.
@@ -82,6 +102,30 @@ pub struct SolverSettings {
     pub dt: Option<f64>,
 }
 
+impl SolverSettings {
+    /// These settings with `auto` choices made for a scene with or without a free surface.
+    pub fn resolved(&self, free_surface: bool) -> Self {
+        use ViscousIntegration as I;
+        use ViscousOperator as O;
+        let mut s = self.clone();
+        if s.viscous_operator == O::Auto {
+            s.viscous_operator = if free_surface && s.viscous_integration != I::Implicit {
+                O::Central
+            } else {
+                O::Laplacian
+            };
+        }
+        if s.viscous_integration == I::Auto {
+            s.viscous_integration = if s.viscous_operator == O::Central {
+                I::Explicit
+            } else {
+                I::Implicit
+            };
+        }
+        s
+    }
+}
+
 impl Default for SolverSettings {
     fn default() -> Self {
         Self {
@@ -92,7 +136,8 @@ impl Default for SolverSettings {
             pressure_gradient: GradientForm::Difference,
             laplacian_correction: true,
             eta2_over_h2: 0.01,
-            viscous_integration: ViscousIntegration::Implicit,
+            viscous_integration: ViscousIntegration::Auto,
+            viscous_operator: ViscousOperator::Auto,
             shifting: Shifting::default(),
             cfl: 0.05,
             viscous_factor: 0.125,

@@ -1,6 +1,6 @@
 //! Time-step limits (physics.md, "Time step").
 
-use super::settings::{SolverSettings, ViscousIntegration};
+use super::settings::{SolverSettings, ViscousIntegration, ViscousOperator};
 use serde::Serialize;
 
 /// The limits that applied at one moment (time units); `f64::INFINITY` where a limit does not apply.
@@ -26,7 +26,14 @@ impl TimestepLimits {
             f64::INFINITY
         };
         let viscous = match s.viscous_integration {
-            ViscousIntegration::Explicit if nu > 0.0 => s.viscous_factor * l0 * l0 / nu,
+            // The central operator acts on compressive modes as 3ν∇² (∇²u + 2∇∇·u).
+            ViscousIntegration::Explicit if nu > 0.0 => {
+                let stiffer = match s.viscous_operator {
+                    ViscousOperator::Laplacian | ViscousOperator::Auto => 1.0,
+                    ViscousOperator::Central => 3.0,
+                };
+                s.viscous_factor * l0 * l0 / (nu * stiffer)
+            }
             _ => f64::INFINITY,
         };
         let body = if a_max > 0.0 {

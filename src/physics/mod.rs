@@ -58,6 +58,9 @@ pub trait ForceModel<const D: usize>: Send + Sync + std::fmt::Debug {
     /// Add the pressure (pressure units) this model imposes on free-surface particles, whose
     /// PPE rows are Dirichlet conditions (`ctx.surface` flags them); none by default.
     fn add_surface_pressure(&self, _ctx: &ForceContext<'_, D>, _p: &mut [f64]) {}
+    /// Add each particle's share of the pair virial, ½ Σ_j r_ij·F_ij (energy), for models
+    /// that are pair forces; the mechanical pressure of a region is p + Σ w_i/(d N V).
+    fn add_virial(&self, _ctx: &ForceContext<'_, D>, _w: &mut [f64]) {}
     /// A time-step limit of the model's own (time), e.g. the capillary limit; none by default.
     fn timestep_limit(&self, _density: f64, _h: f64) -> f64 {
         f64::INFINITY

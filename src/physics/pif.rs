@@ -70,6 +70,21 @@ impl<const D: usize> ForceModel<D> for Pif {
         });
     }
 
+    /// r_ij·F_ij = r f(r) for a central pair force.
+    fn add_virial(&self, ctx: &ForceContext<'_, D>, w: &mut [f64]) {
+        let pairs = ctx.pairs;
+        w.par_iter_mut().enumerate().for_each(|(i, wi)| {
+            *wi += 0.5
+                * pairs
+                    .range(i)
+                    .map(|k| {
+                        let r = pairs.rij[k].norm();
+                        r * self.pair_force(r)
+                    })
+                    .sum::<f64>();
+        });
+    }
+
     /// Every partner within x2 pulling at the peak: S · (partners in a ball of radius x2) / m.
     fn acceleration_bound(&self, density: f64) -> f64 {
         let ball = if D == 2 {

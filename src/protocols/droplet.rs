@@ -93,7 +93,7 @@ pub fn build<const D: usize>(
         l0,
         exp.kernel.h_over_dx * l0,
         fluid,
-        exp.solver.clone(),
+        exp.solver.resolved(true),
         forces::<D>(exp),
     )
     .with_free_surface(exp.free_surface);

@@ -40,6 +40,11 @@ pub struct OscillatingRun {
     pub views: [Vec<(f64, f64, f64)>; 2],
 }
 
+/// |deformation| beyond which a run is stopped as no longer a small-amplitude oscillation (or
+/// 1.5× the initial one, if larger): an ellipse of axis ratio sqrt(3), five times the bundled
+/// ε = 0.05 ellipse's 0.1 (dimensionless).
+pub const MAX_DEFORMATION: f64 = 0.5;
+
 /// Mode-2 deformation (I_xx − I_yy)/(I_xx + I_yy) about the centre of mass (dimensionless).
 pub fn deformation<const D: usize>(sim: &Simulation<D>) -> f64 {
     let c = droplet::centre(sim);
@@ -84,10 +89,23 @@ pub fn run<const D: usize>(exp: &DropletExperiment, folder: &Path) -> Oscillatin
         }
     };
     if failure.is_none() {
+        let mut left_linear = None;
+        let limit = MAX_DEFORMATION.max(1.5 * samples[0].1.abs());
         failure = droplet::drive(&mut sim, t_run, dt_cap, snaps.as_mut(), |sim| {
-            samples.push((sim.t, deformation(sim)));
-            false
+            let d = deformation(sim);
+            samples.push((sim.t, d));
+            if d.abs() > limit {
+                left_linear = Some(format!(
+                    "the drop left the small-amplitude regime at t = {:.4e}: |deformation| = \
+                     {:.3} > {limit:.3} (a growing oscillation or a break-up); Rayleigh's \
+                     period does not apply",
+                    sim.t,
+                    d.abs()
+                ));
+            }
+            left_linear.is_some()
         });
+        failure = failure.or(left_linear);
     }
     // The fit and the FFT want uniform samples: resample the record linearly.
     let (t, y) = uniform(&samples, 1024);

@@ -1,5 +1,7 @@
 //! The static droplet (physics.md, "Static droplet"): a drop settles under its surface force;
 //! the inner pressure against the free surface's p = 0 gives σ = Δp R (2D) or Δp R/2 (3D).
+//! The inner pressure is the mechanical one: the PPE pressure plus the virial pressure of any
+//! pair force (PIF, PISMF), measured on the same particles.
 
 use super::droplet::{self, Cost};
 use crate::config::droplet::DropletExperiment;
@@ -19,8 +21,11 @@ pub struct Sample {
     pub kinetic_energy: f64,
     /// Largest speed (length/time).
     pub u_max: f64,
-    /// Mean pressure of particles within R/2 of the centre (pressure).
+    /// Mechanical pressure within R/2 of the centre: the PPE pressure plus the pair-force
+    /// virial pressure (pressure).
     pub p_inner: f64,
+    /// The virial part alone (pressure).
+    pub p_virial: f64,
 }
 
 /// Everything one static drop produced.
@@ -36,8 +41,11 @@ pub struct StaticRun {
     pub settled: bool,
     /// Time reached (time).
     pub t_end: f64,
-    /// Inner pressure averaged over the end of the run (pressure).
+    /// Inner mechanical pressure (PPE + pair virial) averaged over the end of the run (pressure).
     pub p_inner: f64,
+    /// Its pair-virial part (pressure): with PIF the PPE pressure alone carries the bulk
+    /// virial pressure's opposite, an offset that does not scale as 1/R.
+    pub p_virial: f64,
     /// Its standard deviation over that window (pressure).
     pub p_inner_std: f64,
     /// σ = Δp R (2D) or Δp R/2 (3D) with p_out = 0.
@@ -92,33 +100,38 @@ pub fn run<const D: usize>(exp: &DropletExperiment, radius: f64, folder: &Path) 
     if failure.is_none() {
         failure = droplet::drive(&mut sim, q.duration, dt_cap, snaps.as_mut(), |sim| {
             let c = droplet::centre(sim);
-            let (sum, count) = sim
-                .pos
-                .iter()
-                .zip(&sim.pressure)
-                .filter(|(r, _)| (*r - c).norm() < 0.5 * r_eq)
-                .fold((0.0, 0usize), |(s, n), (_, p)| (s + p, n + 1));
+            let inner = |i: usize| (sim.pos[i] - c).norm() < 0.5 * r_eq;
+            let (sum, count) = (0..sim.len())
+                .filter(|&i| inner(i))
+                .fold((0.0, 0usize), |(s, n), i| (s + sim.pressure[i], n + 1));
+            let p_virial = sim.virial_pressure(inner);
             let ke = sim.kinetic_energy();
             peak = peak.max(ke);
             samples.push(Sample {
                 t: sim.t,
                 kinetic_energy: ke,
                 u_max: sim.u_max(),
-                p_inner: sum / count.max(1) as f64,
+                p_inner: sum / count.max(1) as f64 + p_virial,
+                p_virial,
             });
             settled = sim.steps >= 20 && peak > 0.0 && ke < q.kinetic_energy_ratio * peak;
             settled
         });
     }
     let t_end = sim.t;
-    let window: Vec<f64> = samples
+    let window: Vec<&Sample> = samples
         .iter()
         .filter(|s| s.t >= t_end * (1.0 - q.average_fraction))
-        .map(|s| s.p_inner)
         .collect();
     let n = window.len().max(1) as f64;
-    let p_inner = window.iter().sum::<f64>() / n;
-    let p_inner_std = (window.iter().map(|p| (p - p_inner).powi(2)).sum::<f64>() / n).sqrt();
+    let p_inner = window.iter().map(|s| s.p_inner).sum::<f64>() / n;
+    let p_virial = window.iter().map(|s| s.p_virial).sum::<f64>() / n;
+    let p_inner_std = (window
+        .iter()
+        .map(|s| (s.p_inner - p_inner).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
     let c = droplet::centre(&sim);
     let profile = sim
         .pos
@@ -132,6 +145,7 @@ pub fn run<const D: usize>(exp: &DropletExperiment, radius: f64, folder: &Path) 
         settled,
         t_end,
         p_inner,
+        p_virial,
         p_inner_std,
         sigma: laplace_sigma(D, p_inner, r_eq),
         u_max_end: sim.u_max(),

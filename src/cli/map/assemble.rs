@@ -91,7 +91,10 @@ pub fn assemble(dir: &Path) -> Result<Assembled> {
                     } else {
                         (ay.values[iy - 1], ay.values[iy + 1], ay.values[iy])
                     };
-                    (c != 0.0 && pc != 0.0).then(|| ((b - a) / c.abs()) / ((pb - pa) / pc.abs()))
+                    // A logarithmic sensitivity exists only for a positive property: a σ ≤ 0
+                    // is no surface tension measured, not a small one.
+                    (a > 0.0 && b > 0.0 && c > 0.0 && pc != 0.0)
+                        .then(|| ((b - a) / c) / ((pb - pa) / pc.abs()))
                 };
                 let j = [
                     rel(&mu, true),
@@ -188,7 +191,7 @@ pub fn assemble(dir: &Path) -> Result<Assembled> {
         "The grid has no interior point: the Jacobian needs at least 3 values on each axis."
             .to_string()
     } else if jacobian.is_empty() {
-        format!("None of the {interior} interior points has μ_eff and σ at it and its four neighbours (failed points), so no Jacobian could be formed.")
+        format!("None of the {interior} interior points has a positive μ_eff and σ at it and at its four neighbours (failed points, or σ ≤ 0: no surface tension measured), so no Jacobian could be formed.")
     } else if well.is_empty() {
         format!("At none of the {} interior points with a Jacobian is it well conditioned (κ < 10): over this grid μ_eff and σ cannot be set independently with {px} and {py}.", jacobian.len())
     } else {

@@ -35,10 +35,14 @@ pub struct MapRow {
     pub mu_eff: Option<f64>,
     /// I3/I1.
     pub i3_over_i1: Option<f64>,
-    /// σ measured: Δp·R from the PPE pressure (static) or from the Rayleigh frequency.
+    /// σ measured. Static: the slope of the inner mechanical pressure (PPE + pair virial)
+    /// against 1/R over the radii, or Δp·R with one radius; oscillating: from the Rayleigh
+    /// frequency.
     pub sigma: Option<f64>,
-    /// Static σ with the analytic PIF bulk pressure added to the inner pressure.
-    pub sigma_plus_pif_pressure: Option<f64>,
+    /// Static: the intercept p_offset of that fit (pressure), where there are two radii or more.
+    pub p_offset: Option<f64>,
+    /// Static: the measured inner pair-virial pressure, mean over the radii (pressure).
+    pub p_virial: Option<f64>,
     /// Virial first guess of σ (physics.md).
     pub sigma_virial: f64,
     /// Virial PIF bulk pressure P_PIF (pressure).
@@ -47,7 +51,7 @@ pub struct MapRow {
     pub status: String,
     /// The diagnostic of a failed run.
     pub diagnostic: String,
-    /// Particles.
+    /// Particles (several static radii: their step-weighted mean).
     pub particles: usize,
     /// Steps.
     pub steps: usize,
@@ -73,7 +77,8 @@ impl MapRow {
             ("mu_eff", o(self.mu_eff)),
             ("i3_over_i1", o(self.i3_over_i1)),
             ("sigma", o(self.sigma)),
-            ("sigma_plus_pif_pressure", o(self.sigma_plus_pif_pressure)),
+            ("p_offset", o(self.p_offset)),
+            ("p_virial", o(self.p_virial)),
             ("sigma_virial", self.sigma_virial.into()),
             ("p_pif_virial", self.p_pif_virial.into()),
             ("status", self.status.clone().into()),
@@ -159,29 +164,55 @@ pub fn run_point(map: &PifMap, point: &Point, exps: &[Experiment], folder: &Path
             }
             Experiment::StaticDroplet(e) => {
                 let (law, n) = pif_law(&pif, e.droplet.spacing, e.dimension, e.fluid.density);
-                let r = match e.dimension {
-                    3 => crate::protocols::static_droplet::run::<3>(e, e.droplet.radius, folder),
-                    _ => crate::protocols::static_droplet::run::<2>(e, e.droplet.radius, folder),
+                let runs: Vec<_> = e
+                    .droplet
+                    .static_radii()
+                    .into_iter()
+                    .map(|radius| match e.dimension {
+                        3 => crate::protocols::static_droplet::run::<3>(e, radius, folder),
+                        _ => crate::protocols::static_droplet::run::<2>(e, radius, folder),
+                    })
+                    .collect();
+                let ok: Vec<_> = runs.iter().filter(|r| r.failure.is_none()).collect();
+                let failed = runs.iter().find_map(|r| r.failure.clone());
+                // With pair forces the inner pressure carries an offset that does not scale as
+                // 1/R (measured: about −P_PIF in the PPE pressure), so only the slope over
+                // several radii is a surface tension; one radius gives Δp·R as a last resort.
+                let fit = rheo_analysis::droplet::fit_inverse_radius(
+                    e.dimension,
+                    &ok.iter().map(|r| r.radius).collect::<Vec<_>>(),
+                    &ok.iter().map(|r| r.p_inner).collect::<Vec<_>>(),
+                );
+                let sigma = match (fit, ok.as_slice()) {
+                    (Some((_, s)), _) => Some(s),
+                    (None, [one]) if runs.len() == 1 => Some(one.sigma),
+                    _ => None,
                 };
-                let ok = r.failure.is_none();
-                // σ = Δp R in 2D, Δp R/2 in 3D.
-                let geometry = if e.dimension == 2 {
-                    r.radius
-                } else {
-                    r.radius / 2.0
+                let mean = |f: &dyn Fn(&crate::protocols::static_droplet::StaticRun) -> f64| {
+                    (!ok.is_empty()).then(|| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len() as f64)
                 };
-                let p_pif = law.virial_pressure(e.dimension, n);
+                // Particles as the step-weighted mean, so that particles × steps stays the
+                // particle-steps the radii cost together.
+                let (ps, steps, wall) = runs.iter().fold((0, 0, 0.0), |(p, s, w), r| {
+                    (
+                        p + r.cost.particles * r.cost.steps,
+                        s + r.cost.steps,
+                        w + r.cost.wall_s,
+                    )
+                });
+                let cost = (ps / steps.max(1), steps, wall);
                 rows.push(MapRow {
                     measurement: "static_droplet".into(),
-                    sigma: ok.then_some(r.sigma),
-                    sigma_plus_pif_pressure: ok.then_some(r.sigma + p_pif * geometry),
+                    sigma: sigma.filter(|_| failed.is_none()),
+                    p_offset: fit.map(|(o, _)| o).filter(|_| failed.is_none()),
+                    p_virial: mean(&|r| r.p_virial),
                     sigma_virial: law.virial_sigma(e.dimension, n),
-                    p_pif_virial: p_pif,
-                    status: if ok { "ok" } else { "failed" }.into(),
-                    diagnostic: r.failure.clone().unwrap_or_default(),
-                    particles: r.cost.particles,
-                    steps: r.cost.steps,
-                    wall_s: r.cost.wall_s,
+                    p_pif_virial: law.virial_pressure(e.dimension, n),
+                    status: if failed.is_none() { "ok" } else { "failed" }.into(),
+                    diagnostic: failed.unwrap_or_default(),
+                    particles: cost.0,
+                    steps: cost.1,
+                    wall_s: cost.2,
                     ..base.clone()
                 });
             }

@@ -1,12 +1,15 @@
 //! Particle interaction surface minimisation force (Akinci et al. 2013; seed eqs. 58–61).
 //!
-//! n_i = −h Σ_j V ∇_i W_ij is dimensionless, outward and O(1) at the surface, ~0 inside. Each
-//! neighbour pair exerts F_ij = −γ m_i (n_i − n_j): antisymmetric, so momentum is kept, and it
-//! pulls surface particles in and pushes the layer below out, which on a curved surface leaves a
-//! net inward pull proportional to the curvature. (physics.md writes n with the opposite sign of
-//! ∇_i W; the sign here is the one for which the force shrinks the surface, checked by the
-//! droplet tests.) With uniform density K_ij = 2ρ0/(ρ_i + ρ_j) = 1. γ is a coefficient: the
-//! surface tension it produces is measured by the droplet protocols.
+//! n_i = h Σ_j V ∇_i W_ij is dimensionless, O(1) at the surface, ~0 inside, and points into the
+//! fluid (physics.md's sign, also that of SPlisHSPlasH's Akinci model). Each neighbour pair
+//! exerts F_ij = −γ m_i (n_i − n_j): antisymmetric, so momentum is kept. It pushes the surface
+//! layer out and pulls the layer below in; that normal repulsion across the surface is what
+//! makes the tangential pressure of the layer lower than the normal one, i.e. a positive
+//! tension. (An earlier version used the outward normal: the same force with the opposite
+//! sign, whose flat-surface tension is negative. Measured: its drops broke up into fingers by
+//! t ≈ 0.2 at γ = 10; with this sign they hold to γ = 300.) With uniform density
+//! K_ij = 2ρ0/(ρ_i + ρ_j) = 1. γ is a coefficient: the surface tension it produces is measured
+//! by the droplet protocols.
 
 use crate::engine::domain::Vect;
 use crate::physics::{ForceContext, ForceModel};
@@ -31,12 +34,27 @@ impl<const D: usize> ForceModel<D> for Pismf {
         let g = ctx.shepard_gradient();
         let h = ctx.kernel.h;
         acc.par_iter_mut().enumerate().for_each(|(i, a)| {
-            let ni = -g[i] * h;
+            let ni = g[i] * h;
             let mut f = Vect::<D>::zeros();
             for k in pairs.range(i) {
-                f -= ni - (-g[pairs.j[k] as usize] * h);
+                f -= ni - g[pairs.j[k] as usize] * h;
             }
             *a += f * self.gamma;
+        });
+    }
+
+    /// r_ij·F_ij with F_ij = −γ m (n_i − n_j): the pair is not central, but its virial still
+    /// adds to the mechanical pressure.
+    fn add_virial(&self, ctx: &ForceContext<'_, D>, w: &mut [f64]) {
+        let pairs = ctx.pairs;
+        let g = ctx.shepard_gradient();
+        let (h, m) = (ctx.kernel.h, ctx.density * ctx.volume);
+        w.par_iter_mut().enumerate().for_each(|(i, wi)| {
+            let s: f64 = pairs
+                .range(i)
+                .map(|k| pairs.rij[k].dot(&((g[i] - g[pairs.j[k] as usize]) * h)))
+                .sum();
+            *wi -= 0.5 * self.gamma * m * s;
         });
     }
 
