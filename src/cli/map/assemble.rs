@@ -3,7 +3,7 @@
 use super::{point_values, read_points, MapRow, PointRecord};
 use crate::config::map::Param;
 use crate::output::summary::{self, CostTotals};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use rheo_analysis::contour::condition_number;
 use rheo_analysis::heatmap::{write_contours, write_heatmap, ContourChart, Field, HeatMap};
 use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
@@ -184,7 +184,16 @@ pub fn assemble(dir: &Path) -> Result<Assembled> {
             ]
         })
         .collect();
-    if !jrows.is_empty() {
+    if jrows.is_empty() {
+        // A Jacobian left by an earlier assembly of this folder would contradict the summary.
+        for ext in ["csv", "parquet"] {
+            let old = dir.join(format!("jacobian.{ext}"));
+            if old.exists() {
+                std::fs::remove_file(&old)
+                    .with_context(|| format!("removing the stale {}", old.display()))?;
+            }
+        }
+    } else {
         write_csv_and_parquet(&jrows, &dir.join("jacobian"))?;
     }
     let finding = if interior == 0 {
