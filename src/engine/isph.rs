@@ -503,17 +503,18 @@ impl<const D: usize> Simulation<D> {
         }
         if self.settings.viscous_operator == ViscousOperator::Central {
             // Heun with the central operator L (validation refuses it with Crank–Nicolson):
-            // ũ = u^n + Δt (νL u^n + a), u* = u^n + Δt (ν(L u^n + L ũ)/2 + a).
-            let mut l1 = vec![Vect::<D>::zeros(); n];
-            operators::central_viscous(&w.pairs, self.volume, &self.vel, &mut l1);
-            let tilde: Vec<Vect<D>> = (0..n)
-                .map(|i| self.vel[i] + (l1[i] * nu + w.acc[i]) * dt)
-                .collect();
-            let mut l2 = vec![Vect::<D>::zeros(); n];
-            operators::central_viscous(&w.pairs, self.volume, &tilde, &mut l2);
-            w.ustar.extend(
-                (0..n).map(|i| self.vel[i] + ((l1[i] + l2[i]) * (0.5 * nu) + w.acc[i]) * dt),
-            );
+            // ũ = u^n + Δt (νL u^n + a), u* = u^n + Δt (ν(L u^n + L ũ)/2 + a). grad_p and shift
+            // are free until after the PPE: they hold L u^n and L ũ, and ustar holds ũ first.
+            let (l1, l2) = (&mut w.grad_p, &mut w.shift);
+            l1.resize(n, Vect::<D>::zeros());
+            l2.resize(n, Vect::<D>::zeros());
+            operators::central_viscous(&w.pairs, self.volume, &self.vel, l1);
+            w.ustar
+                .extend((0..n).map(|i| self.vel[i] + (l1[i] * nu + w.acc[i]) * dt));
+            operators::central_viscous(&w.pairs, self.volume, &w.ustar, l2);
+            for (i, u) in w.ustar.iter_mut().enumerate() {
+                *u = self.vel[i] + ((l1[i] + l2[i]) * (0.5 * nu) + w.acc[i]) * dt;
+            }
             return Ok(0);
         }
         // ∇²u^n per component, column-major n×D in w.rhs.

@@ -188,9 +188,8 @@ pub fn run_point(map: &PifMap, point: &Point, exps: &[Experiment], folder: &Path
                     (None, [one]) if runs.len() == 1 => Some(one.sigma),
                     _ => None,
                 };
-                let mean = |f: &dyn Fn(&crate::protocols::static_droplet::StaticRun) -> f64| {
-                    (!ok.is_empty()).then(|| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len() as f64)
-                };
+                let p_virial = (!ok.is_empty())
+                    .then(|| ok.iter().map(|r| r.p_virial).sum::<f64>() / ok.len() as f64);
                 // Particles as the step-weighted mean, so that particles × steps stays the
                 // particle-steps the radii cost together.
                 let (ps, steps, wall) = runs.iter().fold((0, 0, 0.0), |(p, s, w), r| {
@@ -205,7 +204,7 @@ pub fn run_point(map: &PifMap, point: &Point, exps: &[Experiment], folder: &Path
                     measurement: "static_droplet".into(),
                     sigma: sigma.filter(|_| failed.is_none()),
                     p_offset: fit.map(|(o, _)| o).filter(|_| failed.is_none()),
-                    p_virial: mean(&|r| r.p_virial),
+                    p_virial,
                     sigma_virial: law.virial_sigma(e.dimension, n),
                     p_pif_virial: law.virial_pressure(e.dimension, n),
                     status: if failed.is_none() { "ok" } else { "failed" }.into(),
