@@ -7,8 +7,8 @@
 //! makes the tangential pressure of the layer lower than the normal one, i.e. a positive
 //! tension. (An earlier version used the outward normal: the same force with the opposite
 //! sign, whose flat-surface tension is negative. Measured: its drops broke up into fingers by
-//! t ≈ 0.2 at γ = 10; with this sign they hold to γ = 300.) With uniform density
-//! K_ij = 2ρ0/(ρ_i + ρ_j) = 1. γ is a coefficient: the surface tension it produces is measured
+//! t ≈ 0.2 at γ = 10; with this sign they run their 0.3 s up to γ = 300, shedding a few surface
+//! particles without a cohesion force.) With uniform density K_ij = 2ρ0/(ρ_i + ρ_j) = 1. γ is a coefficient: the surface tension it produces is measured
 //! by the droplet protocols.
 
 use crate::engine::domain::Vect;
