@@ -294,3 +294,18 @@ fn a_violent_drop_is_marked_failed_with_a_diagnostic() {
     assert_eq!(csv.lines().count(), 3, "{csv}");
     assert!(!csv.to_lowercase().contains("nan"), "{csv}");
 }
+
+/// The central viscous operator has no implicit form: asking for both is refused by name.
+#[test]
+fn central_viscosity_with_implicit_integration_is_refused() {
+    refused_by(
+        "oscillate",
+        &DROP.replace(
+            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 }"#,
+            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 },
+  "solver": { "viscous_operator": "central", "viscous_integration": "implicit" }"#,
+        ),
+        "solver.viscous_operator",
+        "explicitly only",
+    );
+}
