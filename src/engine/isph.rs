@@ -5,13 +5,12 @@ pub use super::breakdown::Breakdown;
 use super::domain::{PeriodicBox, Vect};
 use super::free_surface::{self, FreeSurface};
 use super::kernel::WendlandC4;
-use super::linear_solve::{self, SolveStats};
 use super::neighbours::{build_pairs, Pairs};
 use super::operators;
 use super::ppe;
-use super::settings::{SolverSettings, ViscousIntegration, ViscousOperator};
+use super::settings::SolverSettings;
 use super::shifting::{shift_vectors, SurfaceBand};
-use super::sparse::{Pattern, SymOp};
+use super::sparse::Pattern;
 use super::timestep::TimestepLimits;
 use crate::physics::{ForceContext, ForceModel};
 use nalgebra::SMatrix;
@@ -106,30 +105,31 @@ pub struct Simulation<const D: usize> {
     pub shepard: Vec<f64>,
     /// Free-surface flags of the last step (free-surface scenes only).
     pub surface: Vec<bool>,
-    work: Work<D>,
+    pub(super) work: Work<D>,
 }
 
+/// Buffers reused from step to step (the predictor in `predictor.rs` shares them).
 #[derive(Debug, Default)]
-struct Work<const D: usize> {
-    pairs: Pairs<D>,
-    pattern: Pattern,
-    corr: Vec<f64>,
-    neg_lap: Vec<f64>,
-    sys: Vec<f64>,
-    acc: Vec<Vect<D>>,
-    ustar: Vec<Vect<D>>,
-    div: Vec<f64>,
-    rhs: Vec<f64>,
-    x: Vec<f64>,
-    col: Vec<f64>,
-    grad_p: Vec<Vect<D>>,
-    shift: Vec<Vect<D>>,
-    grad_u: Vec<SMatrix<f64, D, D>>,
-    grad_corr: Vec<SMatrix<f64, D, D>>,
-    band: Vec<bool>,
-    normal: Vec<Vect<D>>,
-    p_surface: Vec<f64>,
-    ppe: ppe::PpeWorkspace,
+pub(super) struct Work<const D: usize> {
+    pub(super) pairs: Pairs<D>,
+    pub(super) pattern: Pattern,
+    pub(super) corr: Vec<f64>,
+    pub(super) neg_lap: Vec<f64>,
+    pub(super) sys: Vec<f64>,
+    pub(super) acc: Vec<Vect<D>>,
+    pub(super) ustar: Vec<Vect<D>>,
+    pub(super) div: Vec<f64>,
+    pub(super) rhs: Vec<f64>,
+    pub(super) x: Vec<f64>,
+    pub(super) col: Vec<f64>,
+    pub(super) grad_p: Vec<Vect<D>>,
+    pub(super) shift: Vec<Vect<D>>,
+    pub(super) grad_u: Vec<SMatrix<f64, D, D>>,
+    pub(super) grad_corr: Vec<SMatrix<f64, D, D>>,
+    pub(super) band: Vec<bool>,
+    pub(super) normal: Vec<Vect<D>>,
+    pub(super) p_surface: Vec<f64>,
+    pub(super) ppe: ppe::PpeWorkspace,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -484,110 +484,6 @@ impl<const D: usize> Simulation<D> {
             max_displacement: max_disp,
             surface_particles: self.surface.iter().filter(|&&s| s).count(),
         })
-    }
-
-    /// Predictor u* = u^n + Δt (ν∇²u + a), second order in time; returns viscous CG iterations.
-    fn predict(&mut self, dt: f64) -> Result<usize, Breakdown> {
-        let n = self.len();
-        let nu = self.fluid.viscosity / self.fluid.density;
-        let w = &mut self.work;
-        let op = SymOp {
-            pattern: &w.pattern,
-            val: &w.neg_lap,
-        };
-        w.ustar.clear();
-        if nu == 0.0 {
-            w.ustar
-                .extend(self.vel.iter().zip(&w.acc).map(|(u, a)| u + a * dt));
-            return Ok(0);
-        }
-        if self.settings.viscous_operator == ViscousOperator::Central {
-            // Heun with the central operator L (validation refuses it with Crank–Nicolson):
-            // ũ = u^n + Δt (νL u^n + a), u* = u^n + Δt (ν(L u^n + L ũ)/2 + a). grad_p and shift
-            // are free until after the PPE: they hold L u^n and L ũ, and ustar holds ũ first.
-            let (l1, l2) = (&mut w.grad_p, &mut w.shift);
-            l1.resize(n, Vect::<D>::zeros());
-            l2.resize(n, Vect::<D>::zeros());
-            operators::central_viscous(&w.pairs, self.volume, &self.vel, l1);
-            w.ustar
-                .extend((0..n).map(|i| self.vel[i] + (l1[i] * nu + w.acc[i]) * dt));
-            operators::central_viscous(&w.pairs, self.volume, &w.ustar, l2);
-            for (i, u) in w.ustar.iter_mut().enumerate() {
-                *u = self.vel[i] + ((l1[i] + l2[i]) * (0.5 * nu) + w.acc[i]) * dt;
-            }
-            return Ok(0);
-        }
-        // ∇²u^n per component, column-major n×D in w.rhs.
-        w.col.resize(n, 0.0);
-        w.rhs.resize(n * D, 0.0);
-        for c in 0..D {
-            w.col.iter_mut().zip(&self.vel).for_each(|(x, u)| *x = u[c]);
-            op.mul(&w.col, &mut w.rhs[c * n..(c + 1) * n]);
-        }
-        // rhs now holds −∇²u^n.
-        match self.settings.viscous_integration {
-            ViscousIntegration::Explicit => {
-                // Heun: a1 = ν∇²u^n + a, ũ = u^n + Δt a1, u* = u^n + Δt (a1 + ν∇²ũ + a)/2.
-                // w.x is free until the PPE: it holds −∇²ũ.
-                w.x.resize(n * D, 0.0);
-                let lap_tilde = &mut w.x;
-                for c in 0..D {
-                    for i in 0..n {
-                        w.col[i] = self.vel[i][c] + dt * (-nu * w.rhs[c * n + i] + w.acc[i][c]);
-                    }
-                    op.mul(&w.col, &mut lap_tilde[c * n..(c + 1) * n]);
-                }
-                w.ustar.extend((0..n).map(|i| {
-                    let mut u = self.vel[i];
-                    for c in 0..D {
-                        let a1 = -nu * w.rhs[c * n + i] + w.acc[i][c];
-                        let a2 = -nu * lap_tilde[c * n + i] + w.acc[i][c];
-                        u[c] += 0.5 * dt * (a1 + a2);
-                    }
-                    u
-                }));
-                Ok(0)
-            }
-            ViscousIntegration::Implicit | ViscousIntegration::Auto => {
-                // Crank–Nicolson: (I − Δt/2 ν∇²) u* = u^n + Δt/2 ν∇²u^n + Δt a.
-                let theta = 0.5 * dt * nu;
-                w.x.resize(n * D, 0.0);
-                for c in 0..D {
-                    for i in 0..n {
-                        let k = c * n + i;
-                        let lap = -w.rhs[k];
-                        let a = w.acc[i][c];
-                        let u = self.vel[i][c];
-                        w.x[k] = u + dt * (nu * lap + a);
-                        w.rhs[k] = u + theta * lap + dt * a;
-                    }
-                }
-                w.sys.clear();
-                w.sys.extend(w.neg_lap.iter().map(|v| theta * v));
-                for &d in &w.pattern.diag {
-                    w.sys[d] += 1.0;
-                }
-                let SolveStats { iterations, .. } = linear_solve::solve(
-                    &w.pattern,
-                    &w.sys,
-                    super::linear_solve::Preconditioner::Jacobi,
-                    &w.rhs,
-                    &mut w.x,
-                    D,
-                    self.settings.ppe_tolerance,
-                    self.settings.ppe_max_iterations,
-                )
-                .map_err(|e| Breakdown::SolveFailed {
-                    which: "viscous",
-                    step: self.steps,
-                    t: self.t,
-                    reason: e.reason,
-                })?;
-                w.ustar
-                    .extend((0..n).map(|i| Vect::<D>::from_fn(|c, _| w.x[c * n + i])));
-                Ok(iterations)
-            }
-        }
     }
 
     fn check(&self, dt: f64, u_max: f64, max_disp: f64) -> Result<(), Breakdown> {

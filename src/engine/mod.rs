@@ -10,6 +10,7 @@ pub mod linear_solve;
 pub mod neighbours;
 pub mod operators;
 pub mod ppe;
+mod predictor;
 pub mod settings;
 pub mod shifting;
 pub mod sparse;

@@ -1,0 +1,116 @@
+//! The predictor of the projection step: u* = u^n + Δt (ν∇²u + a), with the viscous term
+//! integrated by Crank–Nicolson or Heun and discretised by the Laplacian or the central form.
+
+use super::breakdown::Breakdown;
+use super::domain::Vect;
+use super::isph::Simulation;
+use super::linear_solve::{self, SolveStats};
+use super::operators;
+use super::settings::{ViscousIntegration, ViscousOperator};
+use super::sparse::SymOp;
+
+impl<const D: usize> Simulation<D> {
+    /// Predictor u* = u^n + Δt (ν∇²u + a), second order in time; returns viscous CG iterations.
+    pub(super) fn predict(&mut self, dt: f64) -> Result<usize, Breakdown> {
+        let n = self.len();
+        let nu = self.fluid.viscosity / self.fluid.density;
+        let w = &mut self.work;
+        let op = SymOp {
+            pattern: &w.pattern,
+            val: &w.neg_lap,
+        };
+        w.ustar.clear();
+        if nu == 0.0 {
+            w.ustar
+                .extend(self.vel.iter().zip(&w.acc).map(|(u, a)| u + a * dt));
+            return Ok(0);
+        }
+        if self.settings.viscous_operator == ViscousOperator::Central {
+            // Heun with the central operator L (validation refuses it with Crank–Nicolson):
+            // ũ = u^n + Δt (νL u^n + a), u* = u^n + Δt (ν(L u^n + L ũ)/2 + a). grad_p and shift
+            // are free until after the PPE: they hold L u^n and L ũ, and ustar holds ũ first.
+            let (l1, l2) = (&mut w.grad_p, &mut w.shift);
+            l1.resize(n, Vect::<D>::zeros());
+            l2.resize(n, Vect::<D>::zeros());
+            operators::central_viscous(&w.pairs, self.volume, &self.vel, l1);
+            w.ustar
+                .extend((0..n).map(|i| self.vel[i] + (l1[i] * nu + w.acc[i]) * dt));
+            operators::central_viscous(&w.pairs, self.volume, &w.ustar, l2);
+            for (i, u) in w.ustar.iter_mut().enumerate() {
+                *u = self.vel[i] + ((l1[i] + l2[i]) * (0.5 * nu) + w.acc[i]) * dt;
+            }
+            return Ok(0);
+        }
+        // ∇²u^n per component, column-major n×D in w.rhs.
+        w.col.resize(n, 0.0);
+        w.rhs.resize(n * D, 0.0);
+        for c in 0..D {
+            w.col.iter_mut().zip(&self.vel).for_each(|(x, u)| *x = u[c]);
+            op.mul(&w.col, &mut w.rhs[c * n..(c + 1) * n]);
+        }
+        // rhs now holds −∇²u^n.
+        match self.settings.viscous_integration {
+            ViscousIntegration::Explicit => {
+                // Heun: a1 = ν∇²u^n + a, ũ = u^n + Δt a1, u* = u^n + Δt (a1 + ν∇²ũ + a)/2.
+                // w.x is free until the PPE: it holds −∇²ũ.
+                w.x.resize(n * D, 0.0);
+                let lap_tilde = &mut w.x;
+                for c in 0..D {
+                    for i in 0..n {
+                        w.col[i] = self.vel[i][c] + dt * (-nu * w.rhs[c * n + i] + w.acc[i][c]);
+                    }
+                    op.mul(&w.col, &mut lap_tilde[c * n..(c + 1) * n]);
+                }
+                w.ustar.extend((0..n).map(|i| {
+                    let mut u = self.vel[i];
+                    for c in 0..D {
+                        let a1 = -nu * w.rhs[c * n + i] + w.acc[i][c];
+                        let a2 = -nu * lap_tilde[c * n + i] + w.acc[i][c];
+                        u[c] += 0.5 * dt * (a1 + a2);
+                    }
+                    u
+                }));
+                Ok(0)
+            }
+            ViscousIntegration::Implicit | ViscousIntegration::Auto => {
+                // Crank–Nicolson: (I − Δt/2 ν∇²) u* = u^n + Δt/2 ν∇²u^n + Δt a.
+                let theta = 0.5 * dt * nu;
+                w.x.resize(n * D, 0.0);
+                for c in 0..D {
+                    for i in 0..n {
+                        let k = c * n + i;
+                        let lap = -w.rhs[k];
+                        let a = w.acc[i][c];
+                        let u = self.vel[i][c];
+                        w.x[k] = u + dt * (nu * lap + a);
+                        w.rhs[k] = u + theta * lap + dt * a;
+                    }
+                }
+                w.sys.clear();
+                w.sys.extend(w.neg_lap.iter().map(|v| theta * v));
+                for &d in &w.pattern.diag {
+                    w.sys[d] += 1.0;
+                }
+                let SolveStats { iterations, .. } = linear_solve::solve(
+                    &w.pattern,
+                    &w.sys,
+                    super::linear_solve::Preconditioner::Jacobi,
+                    &w.rhs,
+                    &mut w.x,
+                    D,
+                    self.settings.ppe_tolerance,
+                    self.settings.ppe_max_iterations,
+                )
+                .map_err(|e| Breakdown::SolveFailed {
+                    which: "viscous",
+                    step: self.steps,
+                    t: self.t,
+                    reason: e.reason,
+                })?;
+                w.ustar
+                    .extend((0..n).map(|i| Vect::<D>::from_fn(|c, _| w.x[c * n + i])));
+                Ok(iterations)
+            }
+        }
+    }
+}
