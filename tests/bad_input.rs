@@ -1,5 +1,8 @@
-//! Bad input is refused before any simulation, naming the field; a run that blows up is marked
+//! Bad input is refused before any simulation (exit code 2), naming the field, and no output
+//! folder is made; other failures have their own exit code; a run that blows up is marked
 //! failed while the rest of the sweep is computed.
+
+mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -23,32 +26,19 @@ fn experiment(text: &str) -> (tempfile::TempDir, PathBuf, PathBuf) {
 
 /// `rheo sweep FILE --quiet --out OUT [extra]`.
 fn rheo_sweep(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rheo"))
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(extra)
-        .output()
-        .unwrap()
+    common::run("sweep", file, out, extra)
 }
 
 /// Run `rheo <command> FILE --out OUT` on `text`; returns (exit code, stderr, whether an output
 /// folder appeared).
 fn run_command(command: &str, text: &str) -> (i32, String, bool) {
     let (_dir, file, out) = experiment(text);
-    let o = Command::new(env!("CARGO_BIN_EXE_rheo"))
-        .args([
-            command,
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = common::rheo(&[
+        command,
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     (
         o.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&o.stderr).into_owned(),
@@ -160,30 +150,39 @@ fn a_run_that_blows_up_is_marked_failed_and_the_sweep_goes_on() {
             "\"solver\": {\"viscous_integration\": \"explicit\", \"dt\": 0.05}, \"name\"",
         );
     let (_dir, file, out) = experiment(&text);
-    let o = rheo::cli::sweep::run(&file, Some(&out), true).unwrap();
-    let failed = &o.rows[0];
-    let ok = &o.rows[1];
-    let diag = failed.run.failure.clone().expect("ω = 1 must blow up");
-    println!("diagnostic: {diag}");
-    assert!(
-        diag.contains("runaway") || diag.contains("non-finite"),
-        "{diag}"
+    let o = rheo_sweep(&file, &out, &[]);
+    // A failed run is a result not as expected: exit code 1, not the refusal code 2.
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
     );
-    assert!(!failed.pass && failed.moduli.is_none());
-    assert!(
-        ok.run.failure.is_none() && ok.moduli.is_some(),
-        "{:?}",
-        ok.run.failure
-    );
+    let summary = common::summary(&out);
+    let failed: Vec<_> = summary
+        .checks
+        .iter()
+        .filter(|c| c.check.contains("omega = 1") && !c.check.contains("omega = 10"))
+        .collect();
+    assert!(!failed.is_empty());
+    for c in &failed {
+        let note = c.note.clone().unwrap_or_default();
+        assert!(
+            note.contains("runaway") || note.contains("non-finite"),
+            "{note}"
+        );
+        assert!(c.measured.is_none());
+    }
     let csv = std::fs::read_to_string(out.join("saos.csv")).unwrap();
     assert!(csv.contains("failed") && csv.contains(",ok,"), "{csv}");
     assert!(
         !csv.to_lowercase().contains("nan"),
         "NaN written into the table: {csv}"
     );
-    // --check turns the failed row into exit code 1.
-    let status = rheo_sweep(&file, &out, &["--check"]).status;
-    assert_eq!(status.code(), Some(1));
+    assert_eq!(summary.cost.failed, 1);
+    // --check changes nothing: the exit code always follows the checks.
+    let again = rheo_sweep(&file, &out, &["--check"]);
+    assert_eq!(again.status.code(), Some(1));
 }
 
 const DROP: &str = r#"{
@@ -266,8 +265,8 @@ fn droplet_unknown_fields_and_models_are_refused() {
     );
 }
 
-/// The hard case: high σ, nearly inviscid. Each radius either runs or stops with a diagnostic,
-/// and every row is in the table.
+/// The hard case: high σ, nearly inviscid (σ = 50, μ = 1e-4). Both radii break down, each stops
+/// with the runaway diagnostic, and both rows are in the table.
 #[test]
 fn a_violent_drop_is_marked_failed_with_a_diagnostic() {
     let text = DROP
@@ -280,18 +279,20 @@ fn a_violent_drop_is_marked_failed_with_a_diagnostic() {
             "\"equilibrium\": {\"duration\": 0.05}, \"name\"",
         );
     let (_dir, file, out) = experiment(&text);
-    let o = rheo::cli::droplet::run(&file, Some(&out)).unwrap();
-    assert_eq!(o.runs.len(), 2);
-    for r in &o.runs {
-        if let Some(d) = &r.failure {
-            assert!(
-                d.contains("runaway") || d.contains("non-finite") || d.contains("solve"),
-                "{d}"
-            );
-        }
-    }
+    let o = common::run("droplet", &file, &out, &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let summary = common::summary(&out);
+    assert_eq!(summary.cost.runs, 2);
+    assert_eq!(summary.cost.failed, 2, "both radii must break down");
     let csv = std::fs::read_to_string(out.join("static.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3, "{csv}");
+    assert_eq!(csv.matches(",failed,").count(), 2, "{csv}");
+    assert!(csv.matches("runaway").count() >= 2, "{csv}");
     assert!(!csv.to_lowercase().contains("nan"), "{csv}");
 }
 
@@ -308,4 +309,171 @@ fn central_viscosity_with_implicit_integration_is_refused() {
         "solver.viscous_operator",
         "explicitly only",
     );
+}
+
+/// A particle count that cannot fit in memory is refused with the field named and the memory
+/// it needs against what the machine has, before any allocation (it used to abort with
+/// "memory allocation of 16000000000000 bytes failed", exit 134, leaving an empty folder).
+#[test]
+fn a_particle_count_beyond_memory_is_refused() {
+    refused(
+        &GOOD.replace("[16, 16]", "[4000000, 4000000]"),
+        "box.particles",
+        "available",
+    );
+    // A product of counts that overflows a machine word is refused the same way.
+    refused(
+        &GOOD.replace("[16, 16]", "[9000000000000, 9000000000000]"),
+        "box.particles",
+        "available",
+    );
+    refused_by(
+        "taylor-green",
+        r#"{ "name": "t", "reynolds": 100, "particles": 10000000, "t_end": 0.1 }"#,
+        "particles",
+        "available",
+    );
+    refused_by(
+        "droplet",
+        &DROP.replace("\"spacing\": 0.01", "\"spacing\": 1e-7"),
+        "droplet.radius",
+        "available",
+    );
+}
+
+/// The range form of `saos.omega` refuses unknown fields like every other block.
+#[test]
+fn the_omega_range_refuses_unknown_fields() {
+    refused(
+        &GOOD.replace(
+            "[1.0, 3.0]",
+            r#"{"from": 1, "to": 10, "points": 3, "step": 2}"#,
+        ),
+        "saos.omega",
+        "unknown field `step`",
+    );
+}
+
+/// No value is silently changed: 0 transient periods and a refresh period of 0 are refused.
+#[test]
+fn values_that_used_to_be_clamped_are_refused() {
+    refused(
+        &GOOD.replace("\"transient_periods\": 1", "\"transient_periods\": 0"),
+        "saos.transient_periods",
+        "at least 1",
+    );
+    refused(
+        &GOOD.replace(
+            "\"name\"",
+            "\"solver\": {\"preconditioner_refresh\": 0}, \"name\"",
+        ),
+        "solver.preconditioner_refresh",
+        "at least 1",
+    );
+    refused(
+        &GOOD.replace("\"name\"", "\"threads\": 100000, \"name\""),
+        "threads",
+        "at most",
+    );
+}
+
+fn bench(args: &[&str]) -> (i32, String, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    let o = Command::new(env!("CARGO_BIN_EXE_rheo"))
+        .arg("bench")
+        .args(args)
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    (o.status.code().unwrap_or(-1), err, dir)
+}
+
+/// `rheo bench` validates its scenes like any experiment file and refuses conflicting flags:
+/// `--particles 0` used to panic, `--particles 4` ran with 2h beyond half the box, `--steps 0`
+/// divided by zero, `--droplet-boxes` ignored the other flags.
+#[test]
+fn bench_refuses_bad_and_conflicting_flags() {
+    for (args, needle) in [
+        (vec!["--particles", "0"], "--particles"),
+        (vec!["--particles", "4"], "half the box"),
+        (vec!["--steps", "0"], "--steps"),
+        (vec!["--threads", "0"], "--threads"),
+        (vec!["--preconditioner", "lu"], "--preconditioner"),
+        (
+            vec!["--preconditioner-refresh", "0"],
+            "preconditioner_refresh",
+        ),
+        (
+            vec!["--droplet-boxes", "--particles", "900"],
+            "cannot be used with",
+        ),
+        (
+            vec!["--droplet-boxes", "--preconditioner", "ic0"],
+            "cannot be used with",
+        ),
+    ] {
+        let (code, err, dir) = bench(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!dir.path().join("bench").exists(), "{args:?} wrote output");
+    }
+    // A small valid bench runs and writes its table.
+    let (code, err, dir) = bench(&[
+        "--particles",
+        "400",
+        "--threads",
+        "1",
+        "--steps",
+        "2",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(dir.path().join("bench/bench.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2, "{csv}");
+}
+
+/// Exit code 2 is a refused input and nothing else: a run that cannot write its results
+/// (the output folder is a file) exits 3.
+#[test]
+fn failures_that_are_not_refusals_have_their_own_exit_code() {
+    let (dir, file, _) = experiment(GOOD);
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, "a file where the output folder should be").unwrap();
+    let o = rheo_sweep(&file, &blocker.join("out"), &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r = common::rheo(&["report", dir.path().join("missing").to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(3));
+}
+
+/// Every long-running command takes the same flags.
+#[test]
+fn long_running_commands_share_their_flags() {
+    for cmd in [
+        "sweep",
+        "droplet",
+        "oscillate",
+        "taylor-green",
+        "converge",
+        "stability",
+        "map",
+        "tune",
+        "bench",
+        "validate",
+    ] {
+        let o = common::rheo(&[cmd, "--help"]);
+        let help = String::from_utf8_lossy(&o.stdout);
+        for flag in ["--out", "--quiet", "--threads"] {
+            assert!(help.contains(flag), "`rheo {cmd}` lacks {flag}: {help}");
+        }
+        if cmd != "validate" {
+            assert!(help.contains("--report"), "`rheo {cmd}` lacks --report");
+        }
+    }
 }

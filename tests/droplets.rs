@@ -1,16 +1,13 @@
 //! Droplets against Young–Laplace and Rayleigh, on experiment files unlike the bundled ones.
 
-use rheo::config::{self, droplet::DropletExperiment};
+mod common;
+
+use common::droplet as experiment;
 use rheo::protocols::droplet::build;
+use rheo::protocols::RunContext;
 use rheo::protocols::{oscillating_droplet, static_droplet};
 use rheo::scenes::droplet::equivalent_radius;
 use rheo_analysis::droplet::{laplace_jump, rayleigh_omega, sigma_from_omega};
-
-fn experiment(text: &str) -> DropletExperiment {
-    let exp: DropletExperiment = config::parse(text, "<test>").unwrap();
-    config::validate::droplet(&exp, text.contains("\"oscillation\"")).unwrap();
-    exp
-}
 
 /// CSF static drop, R/L0 = 20: σ = Δp·R within 5% of the prescribed σ.
 #[test]
@@ -23,8 +20,7 @@ fn csf_static_drop_obeys_young_laplace() {
             "equilibrium": {"duration": 0.4},
             "kernel": {"h_over_dx": 1.5}}"#,
     );
-    let dir = tempfile::tempdir().unwrap();
-    let r = static_droplet::run::<2>(&exp, 0.25, dir.path());
+    let r = static_droplet::run::<2>(&exp, 0.25, &RunContext::default());
     assert!(r.failure.is_none(), "{:?}", r.failure);
     assert!(
         r.settled,
@@ -61,8 +57,7 @@ fn csf_oscillating_drop_rings_at_the_rayleigh_period() {
             "oscillation": {"perturbation": {"kind": "ellipse", "amplitude": 0.05}, "periods": 2.5},
             "kernel": {"h_over_dx": 1.5}}"#,
     );
-    let dir = tempfile::tempdir().unwrap();
-    let r = oscillating_droplet::run::<2>(&exp, dir.path());
+    let r = oscillating_droplet::run::<2>(&exp, &RunContext::default());
     assert!(r.failure.is_none(), "{:?}", r.failure);
     let fit = r.fit.expect("fit");
     let rayleigh = rayleigh_omega(2, 0.8, 1.1, r.radius);
@@ -107,34 +102,35 @@ fn drop_without_surface_force_stays_a_drop() {
             "oscillation": {"perturbation": {"kind": "velocity", "v0": 1.0, "r0": 0.05}, "duration": 0.2},
             "kernel": {"h_over_dx": 1.5}}"#,
     );
-    let dir = tempfile::tempdir().unwrap();
     let mut sim = build::<2>(&exp, 0.2, true);
     let e0 = sim.kinetic_energy();
     let mut last = e0;
-    while sim.t < 0.2 {
+    while sim.t() < 0.2 {
         let dt = sim.limits(0.0).min().min(1e-3);
         sim.step(dt).expect("step");
         let e = sim.kinetic_energy();
         // Viscosity only removes energy (allow round-off and the shifting's Taylor step).
-        assert!(e <= last * (1.0 + 1e-3), "energy grew at t = {}", sim.t);
+        assert!(e <= last * (1.0 + 1e-3), "energy grew at t = {}", sim.t());
         last = e;
     }
     assert!(last < 0.5 * e0, "kinetic energy {last} of {e0}");
     assert_eq!(rheo::engine::free_surface::isolated(sim.pairs()), 0);
     let c = rheo::protocols::droplet::centre(&sim);
-    let r_eq = equivalent_radius(2, sim.len(), sim.volume);
-    let reach = sim.pos.iter().map(|r| (r - c).norm()).fold(0.0, f64::max);
+    let r_eq = equivalent_radius(2, sim.len(), sim.volume());
+    let reach = sim.pos().iter().map(|r| (r - c).norm()).fold(0.0, f64::max);
     assert!(
         reach < 1.25 * r_eq,
         "a particle is {reach} from the centre (R = {r_eq})"
     );
-    let r = static_droplet::run::<2>(&exp, 0.2, dir.path());
+    let r = static_droplet::run::<2>(&exp, 0.2, &RunContext::default());
     assert!(r.failure.is_none());
     assert!(r.sigma.abs() < 1e-9, "σ = {}", r.sigma);
 }
 
-/// The same drop in a box 2× and 8× its diameter has the same neighbour pairs: the empty volume
-/// is not modelled at all (its cost is measured by `rheo bench --droplet-boxes`).
+/// The same drop in a box 2× and 8× its diameter has the same neighbour pairs: the same
+/// (i, j) with the same separation r_ij (to round-off: the drop sits at another place in the
+/// larger box). The empty volume is not modelled at all; its cost is measured by
+/// `rheo bench --droplet-boxes`.
 #[test]
 fn empty_box_adds_no_pairs() {
     let make = |l: f64| {
@@ -145,15 +141,40 @@ fn empty_box_adds_no_pairs() {
                 "kernel": {{"h_over_dx": 1.5}}}}"#
         ))
     };
-    let counts: Vec<(usize, usize)> = [0.6, 2.4]
+    let lists: Vec<Vec<(usize, u32, [f64; 2])>> = [0.6, 2.4]
         .iter()
         .map(|&l| {
             let mut sim = build::<2>(&make(l), 0.15, false);
             sim.update_pairs();
-            (sim.len(), sim.pairs().count())
+            let p = sim.pairs();
+            let mut v: Vec<(usize, u32, [f64; 2])> = (0..sim.len())
+                .flat_map(|i| p.range(i).map(move |k| (i, k)))
+                .map(|(i, k)| (i, p.j[k], [p.rij[k][0], p.rij[k][1]]))
+                .collect();
+            v.sort_by_key(|a| (a.0, a.1));
+            v
         })
         .collect();
-    assert_eq!(counts[0], counts[1]);
+    assert!(!lists[0].is_empty());
+    assert_eq!(lists[0].len(), lists[1].len(), "pair counts differ");
+    for (a, b) in lists[0].iter().zip(&lists[1]) {
+        assert_eq!(
+            (a.0, a.1),
+            (b.0, b.1),
+            "pair ({}, {}) against ({}, {})",
+            a.0,
+            a.1,
+            b.0,
+            b.1
+        );
+        let d = (a.2[0] - b.2[0]).hypot(a.2[1] - b.2[1]);
+        assert!(
+            d < 1e-12,
+            "r_ij of pair ({}, {}) differs by {d:e}",
+            a.0,
+            a.1
+        );
+    }
 }
 
 /// Snapshots: a .pvd collection of .vtu files with every particle, whose kernel density is ρ0
@@ -169,9 +190,17 @@ fn snapshots_form_a_collection() {
             "output": {"snapshot_every": 10}}"#,
     );
     let dir = tempfile::tempdir().unwrap();
-    let r = static_droplet::run::<2>(&exp, 0.1, dir.path());
-    assert!(r.failure.is_none(), "{:?}", r.failure);
     let snaps = dir.path().join("snapshots");
+    let factory = rheo::output::vtk::VtkSnapshots {
+        folder: snaps.clone(),
+        every: 10,
+    };
+    let ctx = RunContext {
+        snapshots: Some(&factory),
+        ..Default::default()
+    };
+    let r = static_droplet::run::<2>(&exp, 0.1, &ctx);
+    assert!(r.failure.is_none(), "{:?}", r.failure);
     let pvd = std::fs::read_to_string(snaps.join("static_R0.1.pvd")).unwrap();
     let files: Vec<&str> = pvd
         .lines()
@@ -208,8 +237,14 @@ fn saos_snapshots_form_a_collection() {
     )
     .unwrap();
     let out = dir.path().join("out");
-    let o = rheo::cli::sweep::run(&file, Some(&out), true).unwrap();
-    let steps = o.rows[0].run.steps;
+    let o = common::run("sweep", &file, &out, &[]);
+    // A coarse box: its check may fail (exit 1); the run must finish.
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let steps = common::summary(&out).cost.steps;
     let pvd = std::fs::read_to_string(out.join("snapshots").join("omega_10.pvd")).unwrap();
     assert_eq!(
         pvd.matches("<DataSet").count(),
@@ -224,7 +259,7 @@ fn saos_snapshots_form_a_collection() {
 #[test]
 fn curvature_of_a_ring_packed_drop() {
     use rheo::engine::domain::{PeriodicBox, Vect};
-    use rheo::engine::isph::{Fluid, Simulation};
+    use rheo::engine::isph::{Fluid, SimulationBuilder};
     use rheo::engine::operators::shepard;
     use rheo::physics::surface::{Csf, CurvatureMethod};
     use rheo::physics::ForceContext;
@@ -247,28 +282,20 @@ fn curvature_of_a_ring_packed_drop() {
         viscosity: 0.1,
     };
     let domain = PeriodicBox::new(Vect::<2>::repeat(1.0));
-    let mut sim = Simulation::new(
-        domain,
-        pos,
-        l0,
-        1.5 * l0,
-        fluid,
-        Default::default(),
-        Vec::new(),
-    );
+    let mut sim = SimulationBuilder::new(domain, pos, l0, 1.5 * l0, fluid).build();
     sim.update_pairs();
     let mut s = vec![0.0; sim.len()];
-    shepard(sim.pairs(), sim.volume, sim.kernel.w(0.0), &mut s);
+    shepard(sim.pairs(), sim.volume(), sim.kernel().w(0.0), &mut s);
     let surface: Vec<bool> = s.iter().map(|&v| v < 0.9).collect();
-    let on_ring = |i: usize| ((sim.pos[i] - centre).norm() - r_out).abs() < 1e-9;
+    let on_ring = |i: usize| ((sim.pos()[i] - centre).norm() - r_out).abs() < 1e-9;
     let ctx = ForceContext {
-        pos: &sim.pos,
-        vel: &sim.vel,
+        pos: sim.pos(),
+        vel: sim.vel(),
         pairs: sim.pairs(),
-        volume: sim.volume,
+        volume: sim.volume(),
         density: 1.0,
         t: 0.0,
-        kernel: &sim.kernel,
+        kernel: sim.kernel(),
         l0,
         surface: Some(&surface),
         shepard_gradient: None,

@@ -223,7 +223,11 @@ fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
     let settings = SolverSettings::default();
     let mut p = vec![0.0; target.len()];
     let mut ws = PpeWorkspace::default();
-    let stats = solve_periodic(&pattern, &val, &mut rhs, &mut p, &mut ws, &settings).unwrap();
+    let op = SymOp {
+        pattern: &pattern,
+        val: &val,
+    };
+    let stats = solve_periodic(op, &mut rhs, &mut p, &mut ws, &settings).unwrap();
     let mean = target.iter().sum::<f64>() / target.len() as f64;
     let shifted: Vec<f64> = target.iter().map(|t| t - mean).collect();
     let e = rel_l2(&p, &shifted);

@@ -92,7 +92,7 @@ fn potential(law: &Pif, r: f64) -> f64 {
 /// momentum-conserving pressure gradient keeps the total momentum at round-off.
 #[test]
 fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
-    use rheo::engine::isph::{Fluid, Simulation};
+    use rheo::engine::isph::{Fluid, Simulation, SimulationBuilder};
     use rheo::engine::settings::{GradientForm, SolverSettings};
     let c = common::cloud::<2>(24, 1.5, 0.01, 0.01);
     let mut s = SolverSettings {
@@ -112,7 +112,10 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
         density: 1.0,
         viscosity: 0.1,
     };
-    let mut sim = Simulation::new(c.domain, c.pos.clone(), c.l0, c.kernel.h, fluid, s, forces);
+    let mut sim = SimulationBuilder::new(c.domain, c.pos.clone(), c.l0, c.kernel.h, fluid)
+        .settings(s)
+        .forces(forces)
+        .build();
     let energy = |sim: &mut Simulation<2>| -> f64 {
         sim.update_pairs();
         let p = sim.pairs();
@@ -142,7 +145,7 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
                 "step {step}: E_k {ek:.3e} exceeds the released {released:.3e}"
             );
             previous = mechanical;
-            let momentum: Vect<2> = sim.vel.iter().sum::<Vect<2>>() * law.mass;
+            let momentum: Vect<2> = sim.vel().iter().sum::<Vect<2>>() * law.mass;
             let scale =
                 law.mass * sim.len() as f64 * (2.0 * ek / (law.mass * sim.len() as f64)).sqrt();
             assert!(
@@ -163,19 +166,17 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
 /// one particle's lattice partners, the exact virial of an infinite lattice.
 #[test]
 fn drop_virial_pressure_is_the_lattice_sum() {
-    use rheo::config::{self, droplet::DropletExperiment};
     let text = r#"{"name": "t", "dimension": 2,
         "fluid": {"density": 1.2, "viscosity": 0.05,
                   "pif": {"strength": 0.002, "range": 0.027, "ratio": 2.0}},
         "surface_tension": {"model": "none"},
         "droplet": {"radius": 0.2, "spacing": 0.01, "box": 1.0},
         "kernel": {"h_over_dx": 1.5}}"#;
-    let exp: DropletExperiment = config::parse(text, "<test>").unwrap();
-    config::validate::droplet(&exp, false).unwrap();
+    let exp = common::droplet(text);
     let mut sim = rheo::protocols::droplet::build::<2>(&exp, 0.2, false);
     sim.update_pairs();
     let c = rheo::protocols::droplet::centre(&sim);
-    let measured = sim.virial_pressure(|i| (sim.pos[i] - c).norm() < 0.1);
+    let measured = sim.virial_pressure(|i| (sim.pos()[i] - c).norm() < 0.1);
     let l0 = 0.01;
     let law = Pif {
         strength: 0.002,

@@ -1,30 +1,41 @@
 //! PIF maps: a sharded map merged back equals the unsharded map, an interrupted map resumes,
-//! a point that blows up is a failed row while the map goes on, and bad maps are refused.
+//! a point that blows up is a failed row while the map goes on (and, declared expected, does
+//! not fail the map), bad maps are refused, and tuning reaches an interior target.
 
-use rheo::cli::map::{self, Shard};
+mod common;
+
+use rheo::output::map::read_points;
+use rheo::studies::map::MapRow;
 use std::path::Path;
 
-const MAP: &str = r#"{
+fn map_text() -> String {
+    format!(
+        r#"{{
   "name": "tiny-map",
-  "pif": { "strength": 0.01, "range": 0.12, "ratio": 3 },
+  "pif": {{ "strength": 0.01, "range": 0.12, "ratio": 3 }},
   "grid": [
-    { "param": "strength", "values": [0.001, 0.01, 50.0] },
-    { "param": "ratio", "values": [1, 2, 4] }
+    {{ "param": "strength", "values": [0.001, 0.01, 50.0] }},
+    {{ "param": "ratio", "values": [1, 2, 4] }}
   ],
-  "measure": {
-    "saos": {
-      "experiment": "experiments/saos.json",
-      "patch": { "box": { "particles": [16, 16] }, "kernel": { "h_over_dx": 1.5 },
-                 "saos": { "omega": [10], "periods": 2, "transient_periods": 1, "max_transient_periods": 3 } }
-    },
-    "static_droplet": {
-      "experiment": "experiments/droplet_static.json",
-      "patch": { "surface_tension": { "model": "none" }, "droplet": { "radius": 0.3, "spacing": 0.05, "radii": null },
-                 "equilibrium": { "duration": 0.05 } }
-    }
-  },
+  "measure": {{
+    "saos": {{
+      "experiment": "{}",
+      "patch": {{ "box": {{ "particles": [16, 16] }}, "kernel": {{ "h_over_dx": 1.5 }},
+                 "saos": {{ "omega": [10], "periods": 2, "transient_periods": 1, "max_transient_periods": 3 }} }}
+    }},
+    "static_droplet": {{
+      "experiment": "{}",
+      "patch": {{ "surface_tension": {{ "model": "none" }}, "droplet": {{ "radius": 0.3, "spacing": 0.05, "radii": null }},
+                 "equilibrium": {{ "duration": 0.05 }} }}
+    }}
+  }},
+  "expect_failures": [ {{ "strength": 50.0, "reason": "S = 50 is far past any stable pair force" }} ],
   "threads": 1
-}"#;
+}}"#,
+        common::bundled("saos.json"),
+        common::bundled("droplet_static.json")
+    )
+}
 
 /// Columns that hold wall times differ between any two runs; everything else must not.
 fn without_timing(csv: &Path) -> Vec<String> {
@@ -45,39 +56,87 @@ fn without_timing(csv: &Path) -> Vec<String> {
         .collect()
 }
 
+fn run(args: &[&str]) -> std::process::Output {
+    let o = common::rheo(args);
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    o
+}
+
+fn rows(dir: &Path) -> Vec<MapRow> {
+    read_points(dir)
+        .unwrap()
+        .into_iter()
+        .flat_map(|r| r.rows)
+        .collect()
+}
+
 #[test]
 fn shards_merge_to_the_unsharded_map_and_resume_keeps_points() {
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("map.json");
-    std::fs::write(&file, MAP).unwrap();
+    std::fs::write(&file, map_text()).unwrap();
+    let f = file.to_str().unwrap();
     let whole = tmp.path().join("whole");
-    let a = map::run(&file, Some(&whole), None, false).unwrap();
-    assert_eq!((a.ran, a.kept), (9, 0));
-    let rows = &a.assembled.as_ref().unwrap().rows;
-    assert_eq!(rows.len(), 18);
-    // The strongest PIF blows up: failed rows with a diagnostic, and the others still ran.
-    let failed: Vec<_> = rows.iter().filter(|r| r.status == "failed").collect();
+    let o = run(&["map", f, "--quiet", "--out", whole.to_str().unwrap()]);
+    // The failures at S = 50 are declared: the map is as expected.
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let all = rows(&whole);
+    assert_eq!(all.len(), 18);
+    let failed: Vec<_> = all.iter().filter(|r| r.status == "failed").collect();
     assert!(!failed.is_empty(), "S = 50 was expected to break down");
     assert!(failed
         .iter()
         .all(|r| r.strength == 50.0 && !r.diagnostic.is_empty()));
-    assert!(rows
+    assert!(all
         .iter()
         .filter(|r| r.strength < 50.0)
         .all(|r| r.status == "ok"));
+    let summary = common::summary(&whole);
+    assert!(summary
+        .checks
+        .iter()
+        .any(|c| c.verdict == rheo::results::Verdict::ExpectedMet));
 
     let mut shards = Vec::new();
     for k in 1..=2 {
         let d = tmp.path().join(format!("shard{k}"));
-        let o = map::run(&file, Some(&d), Some(Shard { k, n: 2 }), false).unwrap();
-        assert!(o.assembled.is_none());
-        assert_eq!(o.ran, if k == 1 { 5 } else { 4 });
+        let o = run(&[
+            "map",
+            f,
+            "--quiet",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert!(o.status.success());
+        assert_eq!(read_points(&d).unwrap().len(), if k == 1 { 5 } else { 4 });
+        assert!(!d.join("map.csv").exists(), "a shard is not assembled");
         shards.push(d);
     }
     let merged = tmp.path().join("merged");
-    // One shard alone is not the whole map.
-    assert!(map::merge(&merged, &shards[..1]).is_err());
-    map::merge(&merged, &shards).unwrap();
+    // One shard alone is not the whole map: refused, nothing written.
+    let one = run(&[
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+    ]);
+    assert_eq!(one.status.code(), Some(2));
+    assert!(!merged.exists());
+    let both = run(&[
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+    ]);
+    assert_eq!(both.status.code(), Some(0));
     for t in ["map.csv", "points.csv"] {
         assert_eq!(
             without_timing(&whole.join(t)),
@@ -87,12 +146,7 @@ fn shards_merge_to_the_unsharded_map_and_resume_keeps_points() {
     }
     // The one interior point has failed neighbours (S = 50): no Jacobian in either.
     assert!(!whole.join("jacobian.csv").exists() && !merged.join("jacobian.csv").exists());
-    let finding = |d: &Path| {
-        let s: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
-                .unwrap();
-        s["finding"].as_str().unwrap().to_string()
-    };
+    let finding = |d: &Path| common::summary(d).finding.unwrap();
     assert_eq!(finding(&whole), finding(&merged));
     assert!(
         finding(&whole).contains("failed points"),
@@ -107,11 +161,23 @@ fn shards_merge_to_the_unsharded_map_and_resume_keeps_points() {
         assert!(x == y, "{svg} differs");
     }
 
-    // An interrupted map: drop two point files and resume; only those two run again.
-    std::fs::remove_file(whole.join("points/00002.json")).unwrap();
-    std::fs::remove_file(whole.join("points/00007.json")).unwrap();
-    let r = map::run(&file, Some(&whole), None, true).unwrap();
-    assert_eq!((r.ran, r.kept), (2, 7));
+    // An interrupted map: drop two point records and resume; only those two run again.
+    std::fs::remove_file(whole.join("points/point_00002.msgpack")).unwrap();
+    std::fs::remove_file(whole.join("points/point_00007.msgpack")).unwrap();
+    let r = run(&[
+        "map",
+        f,
+        "--quiet",
+        "--resume",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stdout).contains("2 points run, 7 kept"),
+        "{}",
+        String::from_utf8_lossy(&r.stdout)
+    );
     assert_eq!(
         without_timing(&whole.join("points.csv")),
         without_timing(&merged.join("points.csv"))
@@ -119,16 +185,20 @@ fn shards_merge_to_the_unsharded_map_and_resume_keeps_points() {
 }
 
 fn refused(patch: impl Fn(&mut serde_json::Value), field: &str, reason: &str) {
-    let mut v: serde_json::Value = serde_json::from_str(MAP).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&map_text()).unwrap();
     patch(&mut v);
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("map.json");
     std::fs::write(&file, v.to_string()).unwrap();
     let out = tmp.path().join("out");
-    let e = map::run(&file, Some(&out), None, false)
-        .err()
-        .expect("refused");
-    let msg = format!("{e:#}");
+    let o = common::rheo(&[
+        "map",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
     assert!(msg.contains(field) && msg.contains(reason), "{msg}");
     assert!(!out.exists(), "a refused map must not start");
 }
@@ -169,32 +239,45 @@ fn bad_maps_are_refused_with_the_field() {
         "measure",
         "nothing to measure",
     );
+    refused(
+        |v| v["expect_failures"][0]["colour"] = 1.into(),
+        "expect_failures[0]",
+        "unknown field",
+    );
 }
 
 /// Tuning on a small map: a target inside the map is reached within 5% (confirmed by real
-/// runs); a target beyond the map's range is reported as outside, with no run.
+/// runs); a target beyond the map's range is the answer "outside the map", with no run.
 #[test]
 fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
-    let mut v: serde_json::Value = serde_json::from_str(MAP).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&map_text()).unwrap();
     v["grid"][0]["values"] = serde_json::json!([0.003, 0.01, 0.03]);
+    v["expect_failures"] = serde_json::json!([]);
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("map.json");
     std::fs::write(&file, v.to_string()).unwrap();
     let dir = tmp.path().join("map");
-    let a = map::run(&file, Some(&dir), None, false).unwrap();
-    let rows = a.assembled.unwrap().rows;
-    assert!(rows.iter().all(|r| r.status == "ok"));
+    let o = run(&[
+        "map",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let all = rows(&dir);
+    assert!(all.iter().all(|r| r.status == "ok"));
     // Aim between grid points: the geometric mean of two neighbouring points' values.
     let at = |s: f64, phi: f64| {
-        let saos = rows
-            .iter()
-            .find(|r| r.strength == s && r.ratio == phi && r.measurement == "saos")
-            .unwrap();
-        let drop = rows
-            .iter()
-            .find(|r| r.strength == s && r.ratio == phi && r.measurement == "static_droplet")
-            .unwrap();
-        (saos.mu_eff.unwrap(), drop.sigma.unwrap())
+        let find = |m: &str| {
+            all.iter()
+                .find(|r| r.strength == s && r.ratio == phi && r.measurement == m)
+                .unwrap()
+        };
+        (
+            find("saos").mu_eff.unwrap(),
+            find("static_droplet").sigma.unwrap(),
+        )
     };
     let (p, q) = (at(0.01, 2.0), at(0.03, 2.0));
     let target = ((p.0 * q.0).sqrt(), (p.1 * q.1).sqrt());
@@ -203,32 +286,43 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
         std::fs::write(
             &f,
             format!(
-                r#"{{ "name": "{name}", "map": "{}", "target": {{ "mu_eff": {}, "sigma": {} }}, "refine_runs": 3, "threads": 1 }}"#,
-                dir.display(), t.0, t.1
+                r#"{{ "name": "{name}", "map": "map", "target": {{ "mu_eff": {}, "sigma": {} }}, "refine_runs": 3, "threads": 1 }}"#,
+                t.0, t.1
             ),
         )
         .unwrap();
-        rheo::cli::tune::run(&f, Some(&tmp.path().join(name))).unwrap()
+        let out = tmp.path().join(name);
+        let o = run(&[
+            "tune",
+            f.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        (o, common::summary(&out), out)
     };
-    let o = tune(target, "inside");
-    assert!(o.outside.is_none());
-    let last = o.steps.last().unwrap();
-    assert!(last.kind.starts_with("run"), "the answer is a real run");
-    let (m, s) = (last.mu_eff.unwrap(), last.sigma.unwrap());
-    assert!(
-        (m / target.0 - 1.0).abs() <= 0.05,
-        "mu_eff {m} against {}",
-        target.0
+    let (o, s, out) = tune(target, "inside");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
     );
-    assert!(
-        (s / target.1 - 1.0).abs() <= 0.05,
-        "sigma {s} against {}",
-        target.1
+    let csv = std::fs::read_to_string(out.join("tune.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    assert!(last.starts_with("run"), "the answer is a real run: {last}");
+    for c in &s.checks {
+        let e = c.error.unwrap();
+        assert!(e.abs() <= 0.05, "{}: {e}", c.check);
+    }
+    let (o, s, out) = tune((target.0, 1e3 * target.1), "outside");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "outside the map is an answer, not a failure"
     );
-    let far = tune((target.0, 1e3 * target.1), "outside");
-    assert!(far
-        .outside
-        .as_deref()
-        .is_some_and(|w| w.contains("outside the mapped region")));
-    assert!(far.steps.is_empty());
+    assert_eq!(s.checks.len(), 1);
+    assert_eq!(s.checks[0].verdict, rheo::results::Verdict::Answer);
+    assert!(s.finding.unwrap().contains("outside the mapped region"));
+    assert!(!out.join("tune.csv").exists(), "no run was made");
 }

@@ -1,8 +1,11 @@
 //! PISMF (Akinci et al. 2013; seed eqs. 58–61) on a drop of its own: it must hold the drop
 //! together and produce a surface tension that grows with its coefficient γ.
 
-use rheo::config::{self, droplet::DropletExperiment};
+mod common;
+
+use rheo::config::droplet::DropletExperiment;
 use rheo::protocols::static_droplet;
+use rheo::protocols::RunContext;
 use rheo_analysis::droplet::fit_inverse_radius;
 
 fn experiment(gamma: f64) -> DropletExperiment {
@@ -16,9 +19,7 @@ fn experiment(gamma: f64) -> DropletExperiment {
             "equilibrium": {{"duration": 0.3}},
             "kernel": {{"h_over_dx": 1.5}}}}"#
     );
-    let exp: DropletExperiment = config::parse(&text, "<test>").unwrap();
-    config::validate::droplet(&exp, false).unwrap();
-    exp
+    common::droplet(&text)
 }
 
 /// Three γ a factor 3 apart: every drop holds (no breakdown, no particle leaves), and σ, the
@@ -27,7 +28,6 @@ fn experiment(gamma: f64) -> DropletExperiment {
 /// by t ≈ 0.2 at γ = 10.)
 #[test]
 fn pismf_sigma_grows_with_gamma_and_the_drop_holds() {
-    let dir = tempfile::tempdir().unwrap();
     let mut sigmas = Vec::new();
     for gamma in [10.0, 20.0, 40.0] {
         let exp = experiment(gamma);
@@ -35,7 +35,7 @@ fn pismf_sigma_grows_with_gamma_and_the_drop_holds() {
             .droplet
             .static_radii()
             .into_iter()
-            .map(|r| static_droplet::run::<2>(&exp, r, dir.path()))
+            .map(|r| static_droplet::run::<2>(&exp, r, &RunContext::default()))
             .collect();
         for r in &runs {
             assert!(r.failure.is_none(), "γ = {gamma}: {:?}", r.failure);

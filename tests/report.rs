@@ -1,7 +1,9 @@
 //! The report generator: every check, table and plot of the results folders appears, failing
 //! checks are shown failing, and the HTML needs nothing beyond itself.
 
-use rheo::output::summary::Check;
+mod common;
+
+use rheo::results::{Check, Verdict};
 use std::path::Path;
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -50,9 +52,14 @@ fn every_check_table_and_plot_appears() {
     assert!(md.contains("(saos_ok/moduli.svg)") && md.contains("(drop_failing/pressure.svg)"));
     assert!(html.contains("fixture-moduli-plot") && html.contains("fixture-pressure-plot"));
     assert!(!html.contains("<?xml"));
-    // Provenance and the run-cost section.
+    // Provenance: the report's own build, and the one clean build every result names.
     assert!(md.contains("experiments/fixture_drop.json") && md.contains("0.1.0 (git fixture)"));
     assert!(md.contains(rheo::provenance::GIT_HASH));
+    assert!(
+        md.contains("produced by the clean build 0.1.0 (git fixture)"),
+        "{md}"
+    );
+    assert!(!md.contains("PROVENANCE WARNING"));
     assert!(md.contains("## Run cost"));
 }
 
@@ -75,11 +82,39 @@ fn a_failing_check_is_shown_failing() {
         .find(|l| l.starts_with("| fixture-drop |"))
         .unwrap();
     assert!(overview.contains("FAIL"), "{overview}");
+    // The overview says what failed and by how much.
+    assert!(
+        overview.contains("+30.000%") && overview.contains("runaway velocity"),
+        "{overview}"
+    );
     let row = html
         .split("<tr")
         .find(|r| r.contains("Laplace: sigma = dp*R at R = 0.2"))
         .unwrap();
     assert!(row.starts_with(" class=\"fail\""), "{row}");
+}
+
+/// Results from a dirty tree, or from two builds, are flagged at the top of the report.
+#[test]
+fn mixed_or_dirty_provenance_is_flagged() {
+    let tmp = tempfile::tempdir().unwrap();
+    copy_dir(Path::new("tests/fixtures/report"), tmp.path());
+    let f = tmp.path().join("saos_ok/summary.json");
+    let text = std::fs::read_to_string(&f).unwrap().replace(
+        r#""commit": "fixture", "dirty": false, "diff_hash": null"#,
+        r#""commit": "fixture", "dirty": true, "diff_hash": "00ff00ff00ff00ff""#,
+    );
+    std::fs::write(&f, text).unwrap();
+    let w = rheo::report::write(tmp.path()).unwrap();
+    let md = std::fs::read_to_string(&w.markdown).unwrap();
+    let warning = md
+        .lines()
+        .find(|l| l.starts_with("PROVENANCE WARNING"))
+        .unwrap();
+    assert!(
+        warning.contains("saos_ok") && warning.contains("DIRTY"),
+        "{warning}"
+    );
 }
 
 #[test]
@@ -100,12 +135,18 @@ fn html_is_self_contained() {
 #[test]
 fn check_constructors_apply_their_tolerance() {
     let c = Check::relative("x", Some(1.04), 1.0, 0.05);
-    assert!(c.pass && (c.error.unwrap() - 0.04).abs() < 1e-12);
-    assert!(!Check::relative("x", Some(1.06), 1.0, 0.05).pass);
+    assert!(c.verdict == Verdict::Pass && (c.error.unwrap() - 0.04).abs() < 1e-12);
+    assert_eq!(
+        Check::relative("x", Some(1.06), 1.0, 0.05).verdict,
+        Verdict::Fail
+    );
     // A failed run has no measured value and does not pass.
     let f = Check::relative("x", None, 1.0, 0.05);
-    assert!(!f.pass && f.error.is_none());
-    assert!(!Check::relative("x", Some(f64::NAN), 1.0, 0.05).pass);
+    assert!(f.verdict == Verdict::Fail && f.error.is_none());
+    assert_eq!(
+        Check::relative("x", Some(f64::NAN), 1.0, 0.05).verdict,
+        Verdict::Fail
+    );
 }
 
 /// Two tiny experiments end to end: run them, report them, find their tables and plots.
@@ -127,10 +168,25 @@ fn tiny_experiments_end_to_end() {
     )
     .unwrap();
     let root = tmp.path().join("reports");
-    let a = rheo::cli::taylor_green::run(&tg, Some(&root.join("tiny-tg"))).unwrap();
-    assert!(a.run.failure.is_none());
-    let b = rheo::cli::sweep::run(&saos, Some(&root.join("tiny-saos")), true).unwrap();
-    assert!(b.rows.iter().all(|r| r.run.failure.is_none()));
+    for (cmd, file, out) in [
+        ("taylor-green", &tg, "tiny-tg"),
+        ("sweep", &saos, "tiny-saos"),
+    ] {
+        let o = common::rheo(&[
+            cmd,
+            file.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            root.join(out).to_str().unwrap(),
+        ]);
+        // Coarse on purpose: the checks may fail (exit 1), the runs must finish.
+        assert!(
+            matches!(o.status.code(), Some(0 | 1)),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(common::summary(&root.join(out)).cost.failed, 0);
+    }
     let w = rheo::report::write(&root).unwrap();
     assert_eq!(w.entries, 2);
     let html = std::fs::read_to_string(&w.html).unwrap();

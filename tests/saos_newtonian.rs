@@ -1,5 +1,9 @@
-//! Newtonian SAOS on a file unlike the bundled one: G″ = μω within 2% and |G′| ≤ 2% |G*| over a
-//! decade of frequency, with every output written.
+//! Newtonian SAOS on a file unlike the bundled one: G″ = μω within 1% and |G′| ≤ 0.5% |G*| (the
+//! default check tolerances: what the method achieves with margin) over a decade of frequency,
+//! with every output written. The errors are computed here from the table's moduli and this
+//! file's μ and ω, not taken from the code's own verdict.
+
+mod common;
 
 use std::path::Path;
 
@@ -9,9 +13,33 @@ fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
     p
 }
 
+/// The named columns of a CSV table, as numbers (NaN for empty cells).
+fn columns(csv: &str, names: &[&str]) -> Vec<Vec<f64>> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let idx: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            header
+                .iter()
+                .position(|h| h == n)
+                .unwrap_or_else(|| panic!("no column {n}"))
+        })
+        .collect();
+    lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            idx.iter()
+                .map(|&k| cells[k].parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect()
+}
+
 #[test]
 fn newtonian_sweep_matches_g_loss_mu_omega_over_a_decade() {
     let dir = tempfile::tempdir().unwrap();
+    let (mu, rho) = (0.2, 1.5);
     let file = write(
         dir.path(),
         "newt.json",
@@ -24,27 +52,44 @@ fn newtonian_sweep_matches_g_loss_mu_omega_over_a_decade() {
         }"#,
     );
     let out = dir.path().join("out");
-    let o = rheo::cli::sweep::run(&file, Some(&out), true).unwrap();
-    assert_eq!(o.rows.len(), 3);
-    for r in &o.rows {
-        let (gl, gs) = (r.g_loss_rel_error.unwrap(), r.g_storage_rel_error.unwrap());
-        println!(
-            "omega {}: G'' error {:+.3}%, G'/|G*| {:+.3}%",
-            r.run.omega,
-            100.0 * gl,
-            100.0 * gs
-        );
-        assert!(r.run.failure.is_none(), "{:?}", r.run.failure);
-        assert!(gl.abs() <= 0.02, "omega {}: G'' error {gl}", r.run.omega);
-        assert!(gs.abs() <= 0.02, "omega {}: G' error {gs}", r.run.omega);
-        assert!(r.pass);
-    }
+    let o = common::run("sweep", &file, &out, &[]);
+    println!("{}", String::from_utf8_lossy(&o.stdout));
     let csv = std::fs::read_to_string(out.join("saos.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 4);
+    let rows = columns(&csv, &["omega", "G_loss", "G_storage"]);
+    assert_eq!(rows.len(), 3);
+    let l = 2.0 * std::f64::consts::PI / 0.8;
+    for r in &rows {
+        let (w, g_loss, g_storage) = (r[0], r[1], r[2]);
+        let loss_error = g_loss / (mu * w) - 1.0;
+        let storage_error = g_storage / (mu * w);
+        println!(
+            "omega {w}: G'' error {:+.3}%, G'/|G*| {:+.3}% (inertia rho w^2/l^2 = {:.3e})",
+            100.0 * loss_error,
+            100.0 * storage_error,
+            rho * w * w / (l * l)
+        );
+        assert!(
+            loss_error.abs() <= 0.01,
+            "omega {w}: G'' error {loss_error}"
+        );
+        assert!(
+            storage_error.abs() <= 0.005,
+            "omega {w}: G' error {storage_error}"
+        );
+    }
+    // The same held for the code: every check passed, and the exit code says so.
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = common::summary(&out);
+    assert_eq!(summary.checks.len(), 6);
+    for c in &summary.checks {
+        let (e, t) = (c.error.unwrap(), c.tolerance.unwrap());
+        assert!(e.abs() <= t, "{}: {e} > {t}", c.check);
+    }
+    // Defaults are filled in: the parsed config records the kernel and solver actually used.
+    assert_eq!(summary.config["kernel"]["h_over_dx"], 1.5);
+    assert_eq!(summary.config["checks"]["g_loss_relative"], 0.01);
+    assert_eq!(summary.config["checks"]["g_storage_relative"], 0.005);
     for col in [
-        "omega",
-        "G_storage",
-        "G_loss",
         "tan_delta",
         "i3_over_i1",
         "us_per_particle_step",
@@ -64,9 +109,38 @@ fn newtonian_sweep_matches_g_loss_mu_omega_over_a_decade() {
     ] {
         assert!(out.join(f).exists(), "missing {f}");
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["all_pass"], true);
-    // Defaults are filled in: the parsed config records the kernel and solver actually used.
-    assert_eq!(summary["config"]["kernel"]["h_over_dx"], 1.3);
+}
+
+/// A PIF sweep has no analytic reference: its summary lists no check that can fail, its rows
+/// say "no reference", and the exit code (with or without `--check`) agrees with the summary.
+#[test]
+fn a_pif_sweep_is_judged_by_the_same_checks_as_its_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(
+        dir.path(),
+        "pif.json",
+        r#"{
+          "name": "pif-sweep",
+          "dimension": 2,
+          "fluid": { "density": 1.0, "viscosity": 0.1, "pif": { "strength": 0.003, "range": 0.06, "ratio": 3 } },
+          "box": { "length": [1.0, 1.0], "particles": [24, 24] },
+          "saos": { "amplitude": 0.5, "omega": [10.0], "periods": 2, "transient_periods": 1, "max_transient_periods": 3 }
+        }"#,
+    );
+    let out = dir.path().join("out");
+    let o = common::run("sweep", &file, &out, &["--check"]);
+    let summary = common::summary(&out);
+    assert!(!summary.checks.is_empty());
+    assert!(summary
+        .checks
+        .iter()
+        .all(|c| c.verdict == rheo::results::Verdict::NoReference));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let csv = std::fs::read_to_string(out.join("saos.csv")).unwrap();
+    assert!(csv.contains("no reference"), "{csv}");
 }

@@ -1,8 +1,11 @@
 //! Study files (convergence ladders, stability cases) and Taylor–Green files: a bad one is
 //! refused before anything runs, naming the field; a good one builds every run it names.
 
-use rheo::config::study::{load_convergence, load_stability, Experiment};
+mod common;
+
+use rheo::config::study::{load_convergence, load_stability};
 use rheo::config::ConfigError;
+use rheo::experiment::Experiment;
 
 fn write(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
@@ -24,7 +27,11 @@ fn convergence(body: &str) -> Result<(), (String, String)> {
     load_convergence(&f).map(|_| ()).map_err(field_of)
 }
 
-const TG: &str = r#""case": "taylor_green", "experiment": "experiments/taylor_green.json""#;
+const TG: &str = concat!(
+    r#""case": "taylor_green", "experiment": ""#,
+    env!("CARGO_MANIFEST_DIR"),
+    r#"/experiments/taylor_green.json""#
+);
 
 #[test]
 fn a_good_ladder_builds_every_run() {
@@ -48,19 +55,91 @@ fn a_good_ladder_builds_every_run() {
 #[test]
 fn bad_ladders_are_refused_with_the_field() {
     let cases = [
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36] }}"#), "resolutions", "at least 4"),
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 100] }}"#), "resolutions[3]", "1.4–2×"),
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 18, 36, 52] }}"#), "resolutions[1]", "1.4–2×"),
-        (format!(r#"{{ "name": "c", {TG}, "metric": "sigma", "resolutions": [16, 24, 36, 52] }}"#), "metric", "not measured"),
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a" }}, {{ "label": "a" }}] }}"#), "series[1].label", "twice"),
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "colour": 1 }}"#), "colour", "unknown field"),
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "patch": {{ "reynolds": -5 }} }}"#), "reynolds", "negative"),
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "patch": {{ "solver": {{ "tolerance": 1 }} }} }}"#), "solver", "unknown field"),
-        (format!(r#"{{ "name": "c", {TG}, "resolutions": [2, 3, 5, 8] }}"#), "particles", "at least 8"),
-        (r#"{ "name": "c", "case": "saos", "experiment": "experiments/saos.json", "resolutions": [16, 24, 36, 52],
-             "patch": { "fluid": { "pif": { "strength": 0.001, "range": 0.05, "ratio": 3 } } } }"#.to_string(), "experiment", "Newtonian"),
-        (r#"{ "name": "c", "case": "static_droplet", "experiment": "experiments/droplet_static.json", "resolutions": [10, 14, 20, 28],
-             "patch": { "surface_tension": { "model": "none" } } }"#.to_string(), "experiment", "prescribed sigma"),
+        (
+            format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36] }}"#),
+            "resolutions",
+            "at least 4",
+        ),
+        (
+            format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 100] }}"#),
+            "resolutions[3]",
+            "1.4–2×",
+        ),
+        (
+            format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 18, 36, 52] }}"#),
+            "resolutions[1]",
+            "1.4–2×",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "metric": "sigma", "resolutions": [16, 24, 36, 52] }}"#
+            ),
+            "metric",
+            "not measured",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a" }}, {{ "label": "a" }}] }}"#
+            ),
+            "series[1].label",
+            "twice",
+        ),
+        (
+            format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "colour": 1 }}"#),
+            "colour",
+            "unknown field",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "patch": {{ "reynolds": -5 }} }}"#
+            ),
+            "reynolds",
+            "negative",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "patch": {{ "solver": {{ "tolerance": 1 }} }} }}"#
+            ),
+            "solver",
+            "unknown field",
+        ),
+        (
+            format!(r#"{{ "name": "c", {TG}, "resolutions": [2, 3, 5, 8] }}"#),
+            "particles",
+            "at least 8",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", "case": "saos", "experiment": "{}", "resolutions": [16, 24, 36, 52],
+             "patch": {{ "fluid": {{ "pif": {{ "strength": 0.001, "range": 0.05, "ratio": 3 }} }} }} }}"#,
+                common::bundled("saos.json")
+            ),
+            "experiment",
+            "Newtonian",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", "case": "static_droplet", "experiment": "{}", "resolutions": [10, 14, 20, 28],
+             "patch": {{ "surface_tension": {{ "model": "none" }} }} }}"#,
+                common::bundled("droplet_static.json")
+            ),
+            "experiment",
+            "prescribed sigma",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a", "expect": {{ "outcome": "order", "min": 2, "max": 1, "reason": "r" }} }}] }}"#
+            ),
+            "series[0].expect",
+            "min ≤ max",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a", "expect": {{ "outcome": "diverges" }} }}] }}"#
+            ),
+            "series[0].expect",
+            "unknown variant",
+        ),
     ];
     for (text, field, reason) in cases {
         let (f, r) = convergence(&text).expect_err(&text);
@@ -138,7 +217,11 @@ fn bad_taylor_green_files_are_refused_with_the_field() {
     ];
     for (text, field) in cases {
         let (_d, f) = write(text);
-        let (got, reason) = field_of(rheo::config::load_taylor_green(&f).expect_err(text));
+        let (got, reason) = field_of(
+            rheo::experiment::Protocol::TaylorGreen
+                .load(&f)
+                .expect_err(text),
+        );
         assert_eq!(got, field, "{text}: {reason}");
     }
 }
@@ -173,7 +256,53 @@ fn bad_tuning_files_are_refused_with_the_field() {
     ];
     for (text, field) in cases {
         let (_d, f) = write(text);
-        let (got, reason) = field_of(rheo::config::tune::load_tune(&f).expect_err(text));
+        let (got, reason) = field_of(rheo::config::tune::load_tune(&f, None).expect_err(text));
         assert_eq!(got, field, "{text}: {reason}");
     }
+}
+
+/// Paths inside a study file mean the study file's folder, not the current directory: a study
+/// and its experiment in one folder load from anywhere.
+#[test]
+fn a_study_resolves_its_experiment_against_its_own_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("vortex.json"),
+        r#"{ "name": "v", "reynolds": 100, "particles": 16, "t_end": 0.01 }"#,
+    )
+    .unwrap();
+    let study = dir.path().join("study.json");
+    std::fs::write(
+        &study,
+        r#"{ "name": "c", "case": "taylor_green", "experiment": "vortex.json", "resolutions": [16, 24, 36, 52] }"#,
+    )
+    .unwrap();
+    // The current directory of the test process is the package root, not `dir`.
+    let (_, runs) = load_convergence(&study).unwrap();
+    assert_eq!(runs[0].len(), 4);
+    // From yet another folder, through the binary, a stability study finds its file too.
+    let cases = dir.path().join("cases.json");
+    std::fs::write(
+        &cases,
+        r#"{ "name": "s", "cases": [ { "name": "a", "case": "taylor_green", "experiment": "vortex.json", "duration": 0.002 } ] }"#,
+    )
+    .unwrap();
+    let elsewhere = tempfile::tempdir().unwrap();
+    let out = elsewhere.path().join("out");
+    let o = common::rheo_in(
+        Some(elsewhere.path()),
+        &[
+            "stability",
+            cases.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }

@@ -1,20 +1,22 @@
 //! Taylor–Green vortex: kinetic-energy decay rate against the exact 2b = −16π²ν (1×1 periodic box).
 
+use rheo::config::KernelConfig;
 use rheo::engine::settings::SolverSettings;
 use rheo::scenes::taylor_green;
 use rheo_analysis::fit::exponential_rate;
 
 fn run(re: f64, n: usize) -> (f64, f64) {
-    // h = 1.5 L0 (28 neighbours). Measured with this code at 64², Re = 100: h = 1.3 L0 decays
-    // 4.3% too fast, 1.5 L0 0.6%, 2.0 L0 9.8% too slow (particle noise energy); see README.
-    let mut sim = taylor_green::simulation(n, re, 1.5, SolverSettings::default());
+    // The default settings, kernel included (h = 1.5 L0, chosen because 1.3 L0 decays 4.3% too
+    // fast here; README).
+    let h = KernelConfig::default().h_over_dx;
+    let mut sim = taylor_green::simulation(n, re, h, SolverSettings::default());
     let nu = 1.0 / re;
     let e0 = sim.kinetic_energy();
     let (mut t, mut e) = (vec![0.0], vec![e0]);
     while sim.kinetic_energy() > 0.5 * e0 {
         let dt = sim.limits(1.0).min();
         sim.step(dt).expect("Taylor–Green run stays stable");
-        t.push(sim.t);
+        t.push(sim.t());
         e.push(sim.kinetic_energy());
     }
     let exact = 2.0 * taylor_green::decay_rate(nu, 1.0);

@@ -1,9 +1,9 @@
 //! Convergence order: the slope of log(error) against log(resolution), with its confidence.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The fitted power law error ≈ C · resolution^(−order).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OrderFit {
     /// The order p (positive when the error falls as the resolution grows).
     pub order: f64,

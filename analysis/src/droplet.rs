@@ -66,7 +66,7 @@ pub fn fit_inverse_radius(dim: usize, radii: &[f64], p_in: &[f64]) -> Option<(f6
 }
 
 /// y(t) = offset + amplitude e^(−rate t) cos(omega t + phase).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DampedCosine {
     /// Mean level (signal units).
     pub offset: f64,

@@ -1,7 +1,7 @@
 //! Amplitudes of a sampled oscillation: v0 (in phase with sin ωt) and w0 (with cos ωt).
 
 /// In-phase and quadrature amplitudes of V(t) ≈ v0 sin ωt + w0 cos ωt (+ c).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Amplitudes {
     /// Amplitude of sin ωt (units of V).
     pub v0: f64,

@@ -2,7 +2,7 @@
 //! two parameters (plotters, SVG and PNG).
 
 use crate::contour::contour;
-use crate::plot::{register_font, suffixed, PALETTE};
+use crate::plot::{figure, write_figure, PALETTE};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -175,17 +175,11 @@ where
     root.present().map_err(|e| e.to_string())
 }
 
+figure!(HeatMap, (800, 600), draw_heat);
+
 /// Write the heat map as `<stem>.svg` and `<stem>.png` (800×600).
 pub fn write_heatmap(m: &HeatMap, stem: &Path) -> Result<(), String> {
-    register_font();
-    draw_heat(
-        SVGBackend::new(&suffixed(stem, "svg"), (800, 600)).into_drawing_area(),
-        m,
-    )?;
-    draw_heat(
-        BitMapBackend::new(&suffixed(stem, "png"), (800, 600)).into_drawing_area(),
-        m,
-    )
+    write_figure(m, stem)
 }
 
 /// Contour lines of several fields over one grid (the independence view).
@@ -276,15 +270,9 @@ where
     root.present().map_err(|e| e.to_string())
 }
 
+figure!(ContourChart, (800, 600), draw_contours);
+
 /// Write the contour chart as `<stem>.svg` and `<stem>.png` (800×600).
 pub fn write_contours(c: &ContourChart, stem: &Path) -> Result<(), String> {
-    register_font();
-    draw_contours(
-        SVGBackend::new(&suffixed(stem, "svg"), (800, 600)).into_drawing_area(),
-        c,
-    )?;
-    draw_contours(
-        BitMapBackend::new(&suffixed(stem, "png"), (800, 600)).into_drawing_area(),
-        c,
-    )
+    write_figure(c, stem)
 }

@@ -1,7 +1,7 @@
 //! Dynamic moduli from the SAOS amplitudes (physics.md, "SAOS" [66–72]).
 
 use crate::fourier::Amplitudes;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The forcing and box of a SAOS measurement.
 #[derive(Clone, Copy, Debug)]
@@ -17,7 +17,7 @@ pub struct SaosSetup {
 }
 
 /// Material functions at one frequency.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Moduli {
     /// Storage modulus G′ (pressure).
     pub g_storage: f64,
@@ -89,60 +89,133 @@ pub fn standard_errors(s: &SaosSetup, per_period: &[Amplitudes]) -> Option<(f64,
 
 #[cfg(test)]
 mod tests {
+    //! The reference here is independent of the formulas above: the single-mode equations of
+    //! motion of the SAOS box are integrated numerically (RK4) from rest until the transient
+    //! has died, and the steady signal is projected. With v_x = V(t) sin(ly) and the shear
+    //! stress T(t) cos(ly) of a polymer, ρ dV/dt = A sin ωt − η_s l² V − l T, and the Maxwell
+    //! (upper-convected, linear in SAOS) law λ dT/dt = η_p l V − T.
     use super::*;
-    use crate::fourier::project;
+    use crate::fourier::least_squares;
+    use std::f64::consts::PI;
 
     fn setup(omega: f64) -> SaosSetup {
         SaosSetup {
             density: 1.3,
             amplitude: 0.5,
-            wavenumber: 2.0 * std::f64::consts::PI / 0.8,
+            wavenumber: 2.0 * PI / 0.8,
             omega,
         }
     }
 
+    /// Integrate the mode from rest for `settle` time, then record `periods` whole periods
+    /// (`per` steps each) of V; η_p = 0 is a Newtonian fluid of viscosity η_s.
+    fn integrate(
+        s: &SaosSetup,
+        eta_s: f64,
+        eta_p: f64,
+        lambda: f64,
+        settle: f64,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let (rho, a, l, w) = (s.density, s.amplitude, s.wavenumber, s.omega);
+        let period = 2.0 * PI / w;
+        let per = 400;
+        let dt = period / per as f64;
+        // Finer steps where the fluid's own rates are faster than the drive.
+        let fast = (eta_s * l * l / rho).max(if eta_p > 0.0 { 1.0 / lambda } else { 0.0 });
+        let sub = ((fast * dt / 0.05).ceil() as usize).max(1);
+        let h = dt / sub as f64;
+        let f = |t: f64, y: [f64; 2]| -> [f64; 2] {
+            let dv = (a * (w * t).sin() - eta_s * l * l * y[0] - l * y[1]) / rho;
+            let dt_ = if eta_p > 0.0 {
+                (eta_p * l * y[0] - y[1]) / lambda
+            } else {
+                0.0
+            };
+            [dv, dt_]
+        };
+        let mut y = [0.0, 0.0];
+        let mut t = 0.0;
+        let n_settle = (settle / period).ceil() as usize * per;
+        let (mut ts, mut vs) = (Vec::new(), Vec::new());
+        for k in 0..n_settle + 4 * per {
+            for _ in 0..sub {
+                let k1 = f(t, y);
+                let k2 = f(
+                    t + h / 2.0,
+                    [y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]],
+                );
+                let k3 = f(
+                    t + h / 2.0,
+                    [y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]],
+                );
+                let k4 = f(t + h, [y[0] + h * k3[0], y[1] + h * k3[1]]);
+                for c in 0..2 {
+                    y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
+                }
+                t += h;
+            }
+            if k >= n_settle {
+                ts.push(t);
+                vs.push(y[0]);
+            }
+        }
+        (ts, vs)
+    }
+
     #[test]
-    fn newtonian_amplitudes_give_g_loss_mu_omega_and_zero_g_storage() {
-        for &w in &[0.1, 1.0, 30.0, 1000.0] {
+    fn the_newtonian_mode_gives_g_loss_mu_omega_and_zero_g_storage() {
+        let mu = 0.2;
+        for &w in &[0.3, 3.0, 30.0, 300.0] {
             let s = setup(w);
-            let m = moduli(&s, &newtonian_amplitudes(&s, 0.07));
-            assert!((m.g_loss / (0.07 * w) - 1.0).abs() < 1e-9);
-            assert!(m.g_storage.abs() < 1e-9 * m.g_abs.max(s.density * w * w));
+            // The transient decays at μl²/ρ ≈ 9.5 /s: 4 s leave e^{-38} of it.
+            let (t, v) = integrate(&s, mu, 0.0, 1.0, 4.0);
+            let a = least_squares(&t, &v, w).unwrap();
+            let m = moduli(&s, &a);
+            assert!(
+                (m.g_loss / (mu * w) - 1.0).abs() < 1e-6,
+                "ω {w}: G'' {}",
+                m.g_loss
+            );
+            assert!(
+                m.g_storage.abs() < 1e-6 * m.g_abs.max(s.density * w * w),
+                "ω {w}: G' {}",
+                m.g_storage
+            );
+            // The closed form agrees with the integration.
+            let exact = newtonian_amplitudes(&s, mu);
+            assert!((exact.v0 / a.v0 - 1.0).abs() < 1e-6 && (exact.w0 / a.w0 - 1.0).abs() < 1e-6);
         }
     }
 
     #[test]
-    fn moduli_recovered_from_a_synthetic_signal_to_1e9() {
-        let s = setup(3.0);
-        let exact = newtonian_amplitudes(&s, 0.2);
-        let n = 200;
-        let dt = 2.0 * std::f64::consts::PI / s.omega / n as f64;
-        let t: Vec<f64> = (0..6 * n).map(|k| k as f64 * dt).collect();
-        let v: Vec<f64> = t
-            .iter()
-            .map(|&t| exact.v0 * (3.0 * t).sin() + exact.w0 * (3.0 * t).cos())
-            .collect();
-        let a = project(&t, &v, s.omega);
-        assert!((a.v0 - exact.v0).abs() < 1e-9 && (a.w0 - exact.w0).abs() < 1e-9);
-        let m = moduli(&s, &a);
-        assert!((m.g_loss - 0.6).abs() < 1e-9 && m.g_storage.abs() < 1e-9);
+    fn the_maxwell_mode_gives_the_maxwell_moduli() {
+        let (eta_s, eta_p, lambda) = (0.01, 0.6, 0.4);
+        for &w in &[0.5, 2.5, 12.0] {
+            let s = setup(w);
+            // The slowest transient relaxes at about 1/λ: 40 λ leave e^{-40}.
+            let (t, v) = integrate(&s, eta_s, eta_p, lambda, 40.0 * lambda);
+            let m = moduli(&s, &least_squares(&t, &v, w).unwrap());
+            let (gp, gpp) = maxwell_moduli(eta_p / lambda, lambda, eta_s, w);
+            let scale = gp.hypot(gpp);
+            assert!(
+                (m.g_storage - gp).abs() < 1e-5 * scale,
+                "ω {w}: G' {} against {gp}",
+                m.g_storage
+            );
+            assert!(
+                (m.g_loss - gpp).abs() < 1e-5 * scale,
+                "ω {w}: G'' {} against {gpp}",
+                m.g_loss
+            );
+        }
     }
 
     #[test]
-    fn maxwell_amplitudes_give_maxwell_moduli() {
-        // Build the response of a Maxwell fluid from G* and check the inversion returns G*.
-        let s = setup(2.0);
-        let (gp, gpp) = maxwell_moduli(1.5, 0.4, 0.01, s.omega);
-        // V = A / (l² G*/(iω) + iωρ) with G* = G′ + iG″.
-        let (l2, w) = (s.wavenumber * s.wavenumber, s.omega);
-        let (re, im) = (l2 * gpp / w, -l2 * gp / w + w * s.density);
-        let d = re * re + im * im;
-        let a = Amplitudes {
-            v0: s.amplitude * re / d,
-            w0: -s.amplitude * im / d,
-            offset: 0.0,
-        };
-        let m = moduli(&s, &a);
-        assert!((m.g_storage - gp).abs() < 1e-9 && (m.g_loss - gpp).abs() < 1e-9);
+    fn standard_errors_vanish_for_identical_periods_and_need_two() {
+        let s = setup(3.0);
+        let a = newtonian_amplitudes(&s, 0.2);
+        assert!(standard_errors(&s, &[a]).is_none());
+        let (se_p, se_pp) = standard_errors(&s, &[a, a, a]).unwrap();
+        assert!(se_p.abs() < 1e-15 && se_pp.abs() < 1e-15);
     }
 }

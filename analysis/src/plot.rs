@@ -17,6 +17,59 @@ pub fn suffixed(stem: &Path, ext: &str) -> std::path::PathBuf {
     s.into()
 }
 
+/// A figure drawn alike on any plotters backend.
+pub(crate) trait Figure {
+    /// Pixel size (width, height).
+    fn size(&self) -> (u32, u32);
+    /// Draw onto `root`.
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Write `f` as `<stem>.svg` and `<stem>.png`, each drawn under a temporary name and renamed
+/// into place, so an interrupted run never leaves half a plot.
+pub(crate) fn write_figure(f: &impl Figure, stem: &Path) -> Result<(), String> {
+    register_font();
+    for ext in ["svg", "png"] {
+        let (tmp, done) = (
+            suffixed(stem, &format!("partial.{ext}")),
+            suffixed(stem, ext),
+        );
+        if ext == "svg" {
+            f.draw_on(SVGBackend::new(&tmp, f.size()).into_drawing_area())?;
+        } else {
+            f.draw_on(BitMapBackend::new(&tmp, f.size()).into_drawing_area())?;
+        }
+        std::fs::rename(&tmp, &done).map_err(|e| format!("writing {}: {e}", done.display()))?;
+    }
+    Ok(())
+}
+
+/// `impl Figure` for a chart type drawn by `draw` at `size` pixels.
+macro_rules! figure {
+    ($ty:ty, $size:expr, $draw:ident) => {
+        impl $crate::plot::Figure for $ty {
+            fn size(&self) -> (u32, u32) {
+                $size
+            }
+            fn draw_on<DB: DrawingBackend>(
+                &self,
+                root: DrawingArea<DB, plotters::coord::Shift>,
+            ) -> Result<(), String>
+            where
+                DB::ErrorType: 'static,
+            {
+                $draw(root, self)
+            }
+        }
+    };
+}
+pub(crate) use figure;
+
 pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // The bundled font is valid; a failure here would only lose PNG text.
@@ -244,17 +297,11 @@ where
     root.present().map_err(|e| e.to_string())
 }
 
+figure!(LinearChart, (800, 560), draw_linear);
+
 /// Write the chart as `<stem>.svg` and `<stem>.png` (800×560).
 pub fn write_linear(chart: &LinearChart, stem: &Path) -> Result<(), String> {
-    register_font();
-    draw_linear(
-        SVGBackend::new(&suffixed(stem, "svg"), (800, 560)).into_drawing_area(),
-        chart,
-    )?;
-    draw_linear(
-        BitMapBackend::new(&suffixed(stem, "png"), (800, 560)).into_drawing_area(),
-        chart,
-    )
+    write_figure(chart, stem)
 }
 
 /// Particles seen from above, coloured by a field, on equal axes.
@@ -359,30 +406,18 @@ where
     root.present().map_err(|e| e.to_string())
 }
 
+figure!(ParticlePlot, (800, 640), draw_particles);
+
 /// Write the particle plot as `<stem>.svg` and `<stem>.png` (800×640).
 pub fn write_particles(plot: &ParticlePlot, stem: &Path) -> Result<(), String> {
-    register_font();
-    draw_particles(
-        SVGBackend::new(&suffixed(stem, "svg"), (800, 640)).into_drawing_area(),
-        plot,
-    )?;
-    draw_particles(
-        BitMapBackend::new(&suffixed(stem, "png"), (800, 640)).into_drawing_area(),
-        plot,
-    )
+    write_figure(plot, stem)
 }
+
+figure!(LogLogChart, (800, 560), draw);
 
 /// Write the chart as `<stem>.svg` and `<stem>.png` (800×560).
 pub fn write_loglog(chart: &LogLogChart, stem: &Path) -> Result<(), String> {
-    register_font();
-    let svg = suffixed(stem, "svg");
-    let png = suffixed(stem, "png");
-    draw(SVGBackend::new(&svg, (800, 560)).into_drawing_area(), chart)?;
-    draw(
-        BitMapBackend::new(&png, (800, 560)).into_drawing_area(),
-        chart,
-    )?;
-    Ok(())
+    write_figure(chart, stem)
 }
 
 #[cfg(test)]

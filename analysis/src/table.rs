@@ -150,41 +150,78 @@ pub fn to_dataframe(rows: &[Row]) -> Result<DataFrame, TableError> {
     })
 }
 
-/// Write `rows` to `<stem>.csv` and `<stem>.parquet`.
+/// `path` with `.partial` added: where a file is written before it is renamed into place.
+pub fn partial(path: &Path) -> std::path::PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".partial");
+    s.into()
+}
+
+/// Write a file through `write` under a temporary name, then rename it into place: a reader
+/// (or an interrupted run) sees the old file or the new one, never half of one.
+fn atomically<E>(
+    path: &Path,
+    write: impl FnOnce(std::fs::File) -> Result<(), E>,
+    io: impl Fn(std::io::Error) -> E,
+) -> Result<(), E> {
+    let tmp = partial(path);
+    write(std::fs::File::create(&tmp).map_err(&io)?)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Write `rows` to `<stem>.csv` and `<stem>.parquet`, each atomically.
 pub fn write_csv_and_parquet(rows: &[Row], stem: &Path) -> Result<DataFrame, TableError> {
     let mut df = to_dataframe(rows)?;
     let csv = crate::plot::suffixed(stem, "csv");
     let pq = crate::plot::suffixed(stem, "parquet");
-    let open = |p: &Path| {
-        std::fs::File::create(p).map_err(|source| TableError::Io {
-            path: p.display().to_string(),
+    let io = |p: &Path| {
+        let path = p.display().to_string();
+        move |source| TableError::Io {
+            path: path.clone(),
             source,
-        })
+        }
     };
-    CsvWriter::new(open(&csv)?)
-        .finish(&mut df)
-        .map_err(|source| TableError::Write {
-            path: csv.display().to_string(),
+    let polars = |p: &Path| {
+        let path = p.display().to_string();
+        move |source| TableError::Write {
+            path: path.clone(),
             source,
-        })?;
-    ParquetWriter::new(open(&pq)?)
-        .finish(&mut df)
-        .map_err(|source| TableError::Write {
-            path: pq.display().to_string(),
-            source,
-        })?;
+        }
+    };
+    atomically(
+        &csv,
+        |f| CsvWriter::new(f).finish(&mut df).map_err(polars(&csv)),
+        io(&csv),
+    )?;
+    atomically(
+        &pq,
+        |f| {
+            ParquetWriter::new(f)
+                .finish(&mut df)
+                .map(|_| ())
+                .map_err(polars(&pq))
+        },
+        io(&pq),
+    )?;
     Ok(df)
 }
 
-/// Write two numeric columns as CSV with a header (time series; plain I/O, no polars needed).
+/// Write two numeric columns as CSV with a header (time series; plain I/O, no polars needed),
+/// atomically.
 pub fn write_series(path: &Path, names: [&str; 2], a: &[f64], b: &[f64]) -> std::io::Result<()> {
     use std::io::Write;
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(f, "{},{}", names[0], names[1])?;
-    for (x, y) in a.iter().zip(b) {
-        writeln!(f, "{x:.12e},{y:.12e}")?;
-    }
-    f.flush()
+    atomically(
+        path,
+        |f| {
+            let mut f = std::io::BufWriter::new(f);
+            writeln!(f, "{},{}", names[0], names[1])?;
+            for (x, y) in a.iter().zip(b) {
+                writeln!(f, "{x:.12e},{y:.12e}")?;
+            }
+            f.flush()
+        },
+        |e| e,
+    )
 }
 
 #[cfg(test)]

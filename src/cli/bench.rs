@@ -1,163 +1,140 @@
-//! `rheo bench`: cost of the full ISPH step on the 2D SAOS box, split by part.
+//! `rheo bench`: validate the bench scenes like any experiment, time them, print the table and
+//! write it (`reports/bench` by default).
 
-use crate::config::{self, SaosExperiment};
-use crate::engine::isph::Timers;
+use super::{report_parent, CliError, Finished, Outcome};
 use crate::engine::linear_solve::Preconditioner;
-use crate::protocols::saos;
-use anyhow::{Context, Result};
-use std::time::Instant;
+use crate::output::bench::{case_row, us};
+use crate::studies::bench::{self, BenchCase};
+use std::path::PathBuf;
 
-/// The benchmark scene: the bundled Newtonian SAOS box at `n`×`n` particles, ω = 10.
-pub fn bench_experiment(n: usize) -> SaosExperiment {
-    let text = format!(
-        r#"{{"name": "bench", "dimension": 2, "fluid": {{"density": 1.0, "viscosity": 0.1}},
-            "box": {{"length": [1.0, 1.0], "particles": [{n}, {n}]}},
-            "saos": {{"amplitude": 0.5, "omega": [10.0], "periods": 1, "transient_periods": 0}}}}"#
-    );
-    config::parse(&text, "<bench>").expect("bench config is valid")
-}
-
-/// One measured case.
-#[derive(Clone, Copy, Debug)]
-pub struct BenchCase {
-    /// Particles.
-    pub particles: usize,
-    /// Threads.
-    pub threads: usize,
-    /// Timed steps.
-    pub steps: usize,
-    /// Wall time of the timed steps (s).
-    pub wall_s: f64,
-    /// Per-part times (s).
-    pub timers: Timers,
-    /// Mean PPE iterations.
-    pub ppe_iterations: f64,
-}
-
-/// Time `steps` steps of the SAOS box with side `n` on `threads` threads, after a warm-up that
-/// lets the shear flow develop.
-pub fn measure(
-    n: usize,
-    threads: usize,
+/// The flags of `rheo bench`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct BenchArgs {
+    /// Particle counts of the SAOS box (square lattices of about this many particles).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![2500usize, 10000, 40000], conflicts_with = "droplet_boxes")]
+    particles: Vec<usize>,
+    /// Thread counts to run each case on.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 2])]
+    threads: Vec<usize>,
+    /// Steps timed per case (after 10 warm-up steps).
+    #[arg(long, default_value_t = 20)]
     steps: usize,
-    precond: Preconditioner,
-    refresh: usize,
-) -> Result<BenchCase> {
-    let mut exp = bench_experiment(n);
-    exp.solver.preconditioner = precond;
-    exp.solver.preconditioner_refresh = refresh.max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("thread pool")?;
-    pool.install(|| {
-        let omega = 10.0;
-        let mut sim = saos::build::<2>(&exp, omega);
-        let dt = 2.0 * std::f64::consts::PI / omega / exp.saos.min_steps_per_period as f64;
-        for _ in 0..10 {
-            sim.step(dt)?;
-        }
-        sim.timers = Timers::default();
-        let it0 = sim.ppe_iterations_total;
-        let clock = Instant::now();
-        for _ in 0..steps {
-            sim.step(dt)?;
-        }
-        Ok(BenchCase {
-            particles: sim.len(),
-            threads,
-            steps,
-            wall_s: clock.elapsed().as_secs_f64(),
-            timers: sim.timers,
-            ppe_iterations: (sim.ppe_iterations_total - it0) as f64 / steps as f64,
-        })
-    })
+    /// PPE preconditioner: ic0, ict or jacobi.
+    #[arg(long, default_value = "ict", conflicts_with = "droplet_boxes")]
+    preconditioner: String,
+    /// Rebuild the PPE factorisation every this many steps.
+    #[arg(long, default_value_t = 10, conflicts_with = "droplet_boxes")]
+    preconditioner_refresh: usize,
+    /// Instead: one CSF drop in boxes 2× and 8× its diameter (cost must not follow the box).
+    #[arg(long)]
+    droplet_boxes: bool,
+    /// Output folder (default: reports/bench).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Regenerate the report of the output folder's parent afterwards.
+    #[arg(long)]
+    report: bool,
+    /// No progress lines.
+    #[arg(long)]
+    quiet: bool,
 }
 
-/// Run the benchmark table and print it (Markdown).
-pub fn run(
-    particles: &[usize],
-    threads: &[usize],
-    steps: usize,
-    precond: Preconditioner,
-    refresh: usize,
-) -> Result<()> {
-    println!("PPE preconditioner: {precond:?} rebuilt every {refresh} steps, tolerance 1e-8\n");
-    println!("| particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | rest | PPE iterations | speed-up |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for &p in particles {
-        let n = (p as f64).sqrt().round() as usize;
-        let mut base = None;
-        for &t in threads {
-            let c = measure(n, t, steps, precond, refresh)?;
-            let ps = (c.particles * c.steps) as f64;
-            let us = |x: f64| x * 1e6 / ps;
-            let total = us(c.wall_s);
-            let b = *base.get_or_insert(total);
-            println!(
-                "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.1} | {:.2}× |",
-                c.particles,
-                t,
-                total,
-                us(c.timers.neighbours),
-                us(c.timers.ppe_assembly),
-                us(c.timers.ppe_solve),
-                us(c.timers.rest),
-                c.ppe_iterations,
-                b / total
-            );
-        }
+fn refuse(flag: &str, reason: impl std::fmt::Display) -> CliError {
+    CliError::Refused(format!("{flag}: {reason}"))
+}
+
+/// `rheo bench`.
+pub fn run(a: &BenchArgs) -> Outcome {
+    if a.steps == 0 {
+        return Err(refuse("--steps", "must be at least 1 (got 0)"));
     }
-    Ok(())
-}
-
-/// The same CSF drop (R = 0.2, L0 = 0.01, σ = 1) in a periodic box `scale` times its diameter.
-fn droplet_experiment(scale: f64) -> crate::config::droplet::DropletExperiment {
-    let text = format!(
-        r#"{{"name": "bench-drop", "dimension": 2, "fluid": {{"density": 1.0, "viscosity": 0.05}},
-            "surface_tension": {{"model": "csf", "sigma": 1.0}},
-            "droplet": {{"radius": 0.2, "spacing": 0.01, "box": {}}},
-            "kernel": {{"h_over_dx": 1.5}}}}"#,
-        scale * 0.4
-    );
-    config::parse(&text, "<bench>").expect("bench droplet config is valid")
-}
-
-/// Cost per particle-step of one drop in boxes 2× and 8× its diameter: the cell list keeps only
-/// occupied cells, so the empty volume should cost nothing.
-pub fn droplet_boxes(threads: usize, steps: usize) -> Result<()> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("thread pool")?;
-    println!("| box / drop diameter | box area / drop area | particles | µs/particle-step | neighbours | PPE solve | ratio to 2× |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
-    let mut base = None;
-    for scale in [2.0, 8.0] {
-        let exp = droplet_experiment(scale);
-        let (n, wall, timers) = pool.install(|| -> Result<_> {
-            let mut sim = crate::protocols::droplet::build::<2>(&exp, exp.droplet.radius, false);
-            let dt = sim.limits(0.0).min();
-            for _ in 0..10 {
-                sim.step(dt)?;
-            }
-            sim.timers = Timers::default();
-            let clock = Instant::now();
-            for _ in 0..steps {
-                sim.step(dt)?;
-            }
-            Ok((sim.len(), clock.elapsed().as_secs_f64(), sim.timers))
-        })?;
-        let ps = (n * steps) as f64;
-        let us = wall * 1e6 / ps;
-        let b = *base.get_or_insert(us);
+    if let Some(&t) = a.threads.iter().find(|&&t| t == 0 || t > 1024) {
+        return Err(refuse(
+            "--threads",
+            format!("each count must lie in 1..=1024 (got {t})"),
+        ));
+    }
+    if a.threads.is_empty() {
+        return Err(refuse("--threads", "needs at least one count"));
+    }
+    let precond: Preconditioner =
+        serde_json::from_value(serde_json::Value::String(a.preconditioner.clone()))
+            .map_err(|e| refuse("--preconditioner", e))?;
+    // Every scene is built and validated before anything is timed or written.
+    let scenes: Vec<(String, Option<crate::config::SaosExperiment>, f64)> = if a.droplet_boxes {
+        for scale in [2.0, 8.0] {
+            bench::droplet_experiment(scale).map_err(|e| refuse("--droplet-boxes", e))?;
+        }
+        vec![("drop".into(), None, 2.0), ("drop".into(), None, 8.0)]
+    } else {
+        let mut v = Vec::new();
+        for &p in &a.particles {
+            let n = (p as f64).sqrt().round() as usize;
+            let source = format!("--particles {p} (a {n}×{n} box)");
+            let e = bench::saos_experiment(n, precond, a.preconditioner_refresh, &source)
+                .map_err(|e| refuse("--particles", e))?;
+            v.push((source, Some(e), 0.0));
+        }
+        v
+    };
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("reports").join("bench"));
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::Failed(e.into()))?;
+    if !a.droplet_boxes {
         println!(
-            "| {scale} | {:.1} | {n} | {us:.3} | {:.3} | {:.3} | {:.3} |",
-            (scale * 0.4f64).powi(2) / (std::f64::consts::PI * 0.04),
-            timers.neighbours * 1e6 / ps,
-            timers.ppe_solve * 1e6 / ps,
-            us / b
+            "PPE preconditioner: {precond:?} rebuilt every {} steps, tolerance 1e-8\n",
+            a.preconditioner_refresh
         );
     }
-    Ok(())
+    println!("| scene | particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | rest | PPE iterations | speed-up |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut cases: Vec<(BenchCase, f64)> = Vec::new();
+    for (label, exp, scale) in &scenes {
+        let mut base = None;
+        for &t in &a.threads {
+            if !a.quiet {
+                eprintln!("bench: {label} on {t} threads");
+            }
+            let c = match exp {
+                Some(e) => bench::measure_saos(e, t, a.steps),
+                None => bench::measure_droplet(*scale, t, a.steps),
+            }
+            .map_err(CliError::Failed)?;
+            let b = *base.get_or_insert(us(&c, c.wall_s));
+            let row = case_row(&c, b);
+            let cell = |k: &str| {
+                row.iter()
+                    .find(|(n, _)| n == k)
+                    .map_or(String::new(), |(_, v)| match v {
+                        rheo_analysis::table::Value::F64(x) => format!("{x:.3}"),
+                        other => format!("{other:?}"),
+                    })
+            };
+            println!(
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {}× |",
+                c.scene,
+                c.particles,
+                t,
+                cell("us_per_particle_step"),
+                cell("neighbours_us"),
+                cell("ppe_assembly_us"),
+                cell("ppe_solve_us"),
+                cell("rest_us"),
+                cell("ppe_iterations"),
+                cell("speed_up")
+            );
+            cases.push((c, b));
+        }
+    }
+    let config = serde_json::json!({
+        "particles": a.particles, "threads": a.threads, "steps": a.steps,
+        "preconditioner": a.preconditioner, "preconditioner_refresh": a.preconditioner_refresh,
+        "droplet_boxes": a.droplet_boxes, "warm_up_steps": bench::WARM_UP
+    });
+    crate::output::bench::write(&dir, config, &cases)?;
+    println!("results in {}", dir.display());
+    report_parent(a.report, &dir)?;
+    Ok(Finished { as_expected: true })
 }

@@ -1,84 +1,73 @@
-//! `rheo validate`: every bundled experiment (sweep, droplets, Taylor–Green, convergence,
-//! stability, PIF map and tuning), one after another, into `reports/`; the report
-//! is written afterwards by the caller. A protocol that errors is reported and the rest go on.
+//! `rheo validate`: refuse unless the results would name a clean commit (or `--allow-dirty`),
+//! then every bundled experiment through the same dispatch as the commands themselves, one
+//! after another, then the report. An experiment that errors is reported and the rest go on.
 
-use anyhow::Result;
-use std::path::Path;
+use super::{dispatch, report, CliError, Command, Common, Finished, Outcome, RunArgs, INTERRUPT};
+use crate::studies::validate::{refusal, BUNDLED};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
 
-/// The bundled validation set: (command, experiment file).
-pub const BUNDLED: [(&str, &str); 8] = [
-    ("sweep", "experiments/saos.json"),
-    ("droplet", "experiments/droplet_static.json"),
-    ("oscillate", "experiments/droplet_oscillating.json"),
-    ("taylor-green", "experiments/taylor_green.json"),
-    ("converge", "experiments/convergence.json"),
-    ("stability", "experiments/stability.json"),
-    ("map", "experiments/pif_map.json"),
-    // Reads the map just written.
-    ("tune", "experiments/pif_tune.json"),
-];
-
-/// Run one bundled experiment with the named command; Ok(false) when it ran but a run failed.
-pub fn run_one(command: &str, file: &Path) -> Result<bool> {
-    Ok(match command {
-        "sweep" => {
-            let o = super::sweep::run(file, None, true)?;
-            super::sweep::print(&file.display().to_string(), &o);
-            o.rows.iter().all(|r| r.run.failure.is_none())
-        }
-        "droplet" => {
-            let o = super::droplet::run(file, None)?;
-            super::droplet::print(&o);
-            o.runs.iter().all(|r| r.failure.is_none())
-        }
-        "oscillate" => {
-            let o = super::oscillate::run(file, None)?;
-            super::oscillate::print(&o);
-            o.run.failure.is_none()
-        }
-        "taylor-green" => {
-            let o = super::taylor_green::run(file, None)?;
-            super::taylor_green::print(&o);
-            o.run.failure.is_none()
-        }
-        "converge" => {
-            let o = super::converge::run(file, None)?;
-            super::converge::print(&o);
-            o.points.iter().all(|p| p.failure.is_none())
-        }
-        "stability" => {
-            let o = super::stability::run(file, None)?;
-            super::stability::print(&o);
-            true
-        }
-        "map" => {
-            let o = super::map::run(file, None, None, false)?;
-            super::map::print(&o);
-            true
-        }
-        "tune" => {
-            let o = super::tune::run(file, None)?;
-            super::tune::print(&o);
-            o.outside.is_none()
-        }
-        other => anyhow::bail!("unknown bundled command `{other}`"),
-    })
+/// The command line `rheo <command> <file>` of one bundled experiment, writing into `root`.
+fn command(name: &str, file: &str, root: &Path, quiet: bool, threads: Option<u16>) -> Command {
+    let stem = Path::new(file)
+        .file_stem()
+        .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+    let run = RunArgs {
+        file: PathBuf::from(file),
+        common: Common {
+            // The report folder of each experiment is named after its file.
+            out: Some(root.join(&stem)),
+            quiet,
+            report: false,
+            threads,
+        },
+        resume: false,
+    };
+    match name {
+        "sweep" => Command::Sweep { run, check: false },
+        "droplet" => Command::Droplet(run),
+        "oscillate" => Command::Oscillate(run),
+        "taylor-green" => Command::TaylorGreen(run),
+        "converge" => Command::Converge(run),
+        "stability" => Command::Stability(run),
+        "map" => Command::Map { run, shard: None },
+        _ => Command::Tune {
+            run,
+            map: Some(root.join("pif_map")),
+        },
+    }
 }
 
-/// Run the bundled set; true when every run of every experiment finished.
-pub fn run() -> Result<bool> {
+/// `rheo validate [--allow-dirty] [--out ROOT]`.
+pub fn run(allow_dirty: bool, root: &Path, quiet: bool, threads: Option<u16>) -> Outcome {
+    if let Some(why) = refusal(Path::new(".")) {
+        if !allow_dirty {
+            return Err(CliError::Unclean(format!(
+                "{why}. Commit (or stash) the changes and rebuild, or pass --allow-dirty to write a report marked with the build's state"
+            )));
+        }
+        eprintln!("warning: {why}; writing anyway (--allow-dirty): the report says so");
+    }
     let mut all = true;
-    for (command, file) in BUNDLED {
+    for (name, file) in BUNDLED {
+        if INTERRUPT.load(Ordering::SeqCst) {
+            break;
+        }
         let clock = std::time::Instant::now();
-        println!("== rheo {command} {file}");
-        match run_one(command, Path::new(file)) {
-            Ok(ok) => all &= ok,
+        println!("== rheo {name} {file}");
+        match dispatch(&command(name, file, root, quiet, threads)) {
+            Ok(Finished { as_expected }) => all &= as_expected,
             Err(e) => {
-                eprintln!("error: {file}: {e:#}");
                 all = false;
+                match e {
+                    CliError::Refused(m) => eprintln!("refused: {file}: {m}"),
+                    CliError::Failed(e) => eprintln!("error: {file}: {e:#}"),
+                    CliError::Unclean(m) => eprintln!("error: {file}: {m}"),
+                }
             }
         }
         println!("   ({:.1} s)", clock.elapsed().as_secs_f64());
     }
-    Ok(all)
+    report(root)?;
+    Ok(Finished { as_expected: all })
 }

@@ -1,9 +1,9 @@
 //! PIF-parameter map files: a grid over two or three of {S, x2, φ, γ}, and the protocols to
-//! run at every point (SAOS, static drop, oscillating drop), each from a bundled experiment
-//! file with the point's parameters patched in.
+//! run at every point (SAOS, static drop, oscillating drop), each from an experiment file
+//! (relative to the map file's folder) with the point's parameters patched in.
 
-use super::study::{CaseKind, Experiment};
 use super::{ConfigError, OutputConfig, PifConfig};
+use crate::experiment::{Experiment, Protocol};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::path::Path;
@@ -70,6 +70,38 @@ pub struct Measure {
     pub oscillating_droplet: Option<Measurement>,
 }
 
+/// Points where the map's runs are expected to stop (a regime the method does not hold in),
+/// named by the values they have; a value left out matches any.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectedFailure {
+    /// S.
+    #[serde(default)]
+    pub strength: Option<f64>,
+    /// x2.
+    #[serde(default)]
+    pub range: Option<f64>,
+    /// φ.
+    #[serde(default)]
+    pub ratio: Option<f64>,
+    /// γ.
+    #[serde(default)]
+    pub gamma: Option<f64>,
+    /// Why runs stop there.
+    pub reason: String,
+}
+
+impl ExpectedFailure {
+    /// Whether the point with these PIF parameters and γ is one it names.
+    pub fn matches(&self, pif: &PifConfig, gamma: Option<f64>) -> bool {
+        let eq = |want: Option<f64>, have: f64| want.is_none_or(|w| w == have);
+        eq(self.strength, pif.strength)
+            && eq(self.range, pif.range)
+            && eq(self.ratio, pif.ratio)
+            && self.gamma.is_none_or(|g| Some(g) == gamma)
+    }
+}
+
 /// A map file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -85,6 +117,9 @@ pub struct PifMap {
     pub grid: Vec<Axis>,
     /// What to measure.
     pub measure: Measure,
+    /// Points whose runs are expected to stop, and why.
+    #[serde(default)]
+    pub expect_failures: Vec<ExpectedFailure>,
     /// Output settings.
     #[serde(default)]
     pub output: OutputConfig,
@@ -92,6 +127,9 @@ pub struct PifMap {
     #[serde(default)]
     pub threads: Option<usize>,
 }
+
+/// The most points one map may have.
+const MAX_POINTS: f64 = 10_000.0;
 
 /// One grid point: its index and its parameter values, in axis order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -120,6 +158,15 @@ impl PifMap {
             .collect()
     }
 
+    /// Why the runs at point `p` are expected to stop, if they are.
+    pub fn expected_failure(&self, p: &Point) -> Option<&str> {
+        let (pif, gamma) = self.at(p);
+        self.expect_failures
+            .iter()
+            .find(|e| e.matches(&pif, gamma))
+            .map(|e| e.reason.as_str())
+    }
+
     /// The PIF parameters and γ at a point.
     pub fn at(&self, p: &Point) -> (PifConfig, Option<f64>) {
         let (mut pif, mut gamma) = (self.pif, self.gamma);
@@ -135,36 +182,30 @@ impl PifMap {
     }
 }
 
-fn invalid(path: &Path, field: impl Into<String>, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.display().to_string(),
-        field: field.into(),
-        reason: reason.into(),
-    }
-}
-
 /// The measurements of a map as (protocol, measurement), in a fixed order.
-pub fn measurements(m: &Measure) -> Vec<(CaseKind, &Measurement)> {
+pub fn measurements(m: &Measure) -> Vec<(Protocol, &Measurement)> {
     [
-        (CaseKind::Saos, m.saos.as_ref()),
-        (CaseKind::StaticDroplet, m.static_droplet.as_ref()),
-        (CaseKind::OscillatingDroplet, m.oscillating_droplet.as_ref()),
+        (Protocol::Saos, m.saos.as_ref()),
+        (Protocol::StaticDroplet, m.static_droplet.as_ref()),
+        (Protocol::OscillatingDroplet, m.oscillating_droplet.as_ref()),
     ]
     .into_iter()
     .filter_map(|(k, m)| m.map(|m| (k, m)))
     .collect()
 }
 
-/// The experiment of `kind` at point `p`.
+/// The experiment of `kind` at point `p`; the measurement's file resolves against `base`
+/// (the map file's folder).
 pub fn experiment_at(
     map: &PifMap,
-    kind: CaseKind,
+    base: &Path,
+    kind: Protocol,
     m: &Measurement,
     p: &Point,
 ) -> Result<Experiment, ConfigError> {
     let (pif, gamma) = map.at(p);
     let mut point = json!({ "fluid": { "pif": pif } });
-    if let (Some(g), false) = (gamma, kind == CaseKind::Saos) {
+    if let (Some(g), false) = (gamma, kind == Protocol::Saos) {
         // A merge patch merges objects: null out the other models' fields so the result is
         // PISMF alone whatever the file's model was.
         point["surface_tension"] =
@@ -180,37 +221,29 @@ pub fn experiment_at(
             .collect::<Vec<_>>()
             .join(", ")
     );
-    kind.load(Path::new(&m.experiment), &[&own, &point], &label)
+    kind.load_patched(
+        &super::resolve(base, &m.experiment),
+        &[&own, &point],
+        &label,
+    )
 }
 
 /// Read and validate a map; every point's experiments are built and validated before
 /// anything runs. Returns the map and, per point, its experiments in `measurements` order.
 pub fn load_map(path: &Path) -> Result<(PifMap, Vec<Vec<Experiment>>), ConfigError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: p.clone(),
-        source,
-    })?;
-    let map: PifMap = super::parse(&text, &p)?;
-    if map.name.trim().is_empty() || map.name.contains(['/', '\\']) || map.name.contains("..") {
-        return Err(invalid(
-            path,
-            "name",
-            "must be a non-empty folder name without '/', '\\' or '..'",
-        ));
-    }
-    if map.threads == Some(0) {
-        return Err(invalid(path, "threads", "must be at least 1"));
-    }
+    let map: PifMap = super::read(path)?;
+    super::study::study_name(path, &map.name)?;
+    super::validate::threads_field("threads", map.threads)
+        .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;
     if map.grid.is_empty() {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "grid",
             "is empty: a map needs two or three axes",
         ));
     }
     if !(2..=3).contains(&map.grid.len()) {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "grid",
             format!("has {} axes; a map takes two or three", map.grid.len()),
@@ -218,46 +251,69 @@ pub fn load_map(path: &Path) -> Result<(PifMap, Vec<Vec<Experiment>>), ConfigErr
     }
     for (k, a) in map.grid.iter().enumerate() {
         if a.values.is_empty() {
-            return Err(invalid(path, format!("grid[{k}].values"), "is empty"));
+            return Err(ConfigError::invalid(
+                path,
+                format!("grid[{k}].values"),
+                "is empty",
+            ));
         }
         if let Some(v) = a.values.iter().find(|v| !v.is_finite()) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("grid[{k}].values"),
                 format!("holds {v}"),
             ));
         }
         if map.grid[..k].iter().any(|b| b.param == a.param) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("grid[{k}].param"),
                 format!("{:?} is already an axis", a.param),
             ));
         }
     }
+    let total: f64 = map.grid.iter().map(|a| a.values.len() as f64).product();
+    if total > MAX_POINTS {
+        return Err(ConfigError::invalid(
+            path,
+            "grid",
+            format!("has {total:.0} points; a map takes at most {MAX_POINTS} (split it into several maps)"),
+        ));
+    }
     let ms = measurements(&map.measure);
     if ms.is_empty() {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "measure",
             "names nothing to measure: give saos, static_droplet or oscillating_droplet",
         ));
     }
-    let has_drop = ms.iter().any(|(k, _)| *k != CaseKind::Saos);
+    let has_drop = ms.iter().any(|(k, _)| *k != Protocol::Saos);
     if let Some(k) = map.grid.iter().position(|a| a.param == Param::Gamma) {
         if !has_drop {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("grid[{k}].param"),
                 "gamma is the PISMF coefficient: it needs a droplet measurement",
             ));
         }
     }
+    let base = super::base_dir(path);
     let mut all = Vec::new();
     for point in map.points() {
         let mut row = Vec::new();
         for (kind, m) in &ms {
-            row.push(experiment_at(&map, *kind, m, &point)?);
+            let field = format!(
+                "measure.{}.experiment",
+                serde_json::to_value(kind)
+                    .unwrap_or_default()
+                    .as_str()
+                    .unwrap_or("")
+            );
+            row.push(
+                experiment_at(&map, &base, *kind, m, &point)
+                    .map_err(|e| e.named_by(path, &field))?,
+            );
         }
         all.push(row);
     }

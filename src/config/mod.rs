@@ -2,6 +2,7 @@
 
 pub mod droplet;
 pub mod map;
+pub mod memory;
 pub mod patch;
 pub mod study;
 pub mod taylor_green;
@@ -9,8 +10,26 @@ pub mod tune;
 pub mod validate;
 
 use crate::engine::settings::SolverSettings;
-use serde::{Deserialize, Serialize};
-use std::path::Path;
+use serde::{Deserialize, Deserializer, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The folder paths inside the file at `path` resolve against (its parent; `.` for a bare name).
+pub fn base_dir(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// `p` if absolute, else `base`/`p`: a path written inside a file means the file's folder.
+pub fn resolve(base: &Path, p: &str) -> PathBuf {
+    let q = Path::new(p);
+    if q.is_absolute() {
+        q.to_path_buf()
+    } else {
+        base.join(q)
+    }
+}
 
 /// A fluid's material constants.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -66,26 +85,57 @@ pub struct KernelConfig {
 }
 
 impl Default for KernelConfig {
+    /// h = 1.5 L0 (28 neighbours in 2D): at 1.3 L0 the Taylor–Green vortex (64², Re 100)
+    /// decays 4.3% too fast against 0.6% here, and the bundled sweep's G″ at ω = 1 is −0.75%
+    /// against −0.58% (README); it costs about 10% more per step.
     fn default() -> Self {
-        Self { h_over_dx: 1.3 }
+        Self { h_over_dx: 1.5 }
     }
 }
 
+/// `points` log-spaced frequencies from `from` to `to` inclusive (1/time).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OmegaRange {
+    /// First frequency.
+    pub from: f64,
+    /// Last frequency.
+    pub to: f64,
+    /// Number of points.
+    pub points: usize,
+}
+
 /// Frequencies of a sweep: a list, or log-spaced points between two values (1/time).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum OmegaSpec {
     /// Explicit list.
     List(Vec<f64>),
-    /// `points` log-spaced values from `from` to `to` inclusive.
-    Range {
-        /// First frequency.
-        from: f64,
-        /// Last frequency.
-        to: f64,
-        /// Number of points.
-        points: usize,
-    },
+    /// Log-spaced points.
+    Range(OmegaRange),
+}
+
+impl<'de> Deserialize<'de> for OmegaSpec {
+    /// A list or an object, each parsed by its own rules, so that an unknown field of the
+    /// range form is refused with its name instead of "did not match any variant".
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = OmegaSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a list of frequencies or {\"from\", \"to\", \"points\"}")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, a: A) -> Result<OmegaSpec, A::Error> {
+                Vec::<f64>::deserialize(serde::de::value::SeqAccessDeserializer::new(a))
+                    .map(OmegaSpec::List)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<OmegaSpec, A::Error> {
+                OmegaRange::deserialize(serde::de::value::MapAccessDeserializer::new(a))
+                    .map(OmegaSpec::Range)
+            }
+        }
+        d.deserialize_any(Visit)
+    }
 }
 
 impl OmegaSpec {
@@ -93,7 +143,7 @@ impl OmegaSpec {
     pub fn values(&self) -> Vec<f64> {
         match self {
             OmegaSpec::List(v) => v.clone(),
-            OmegaSpec::Range { from, to, points } => {
+            OmegaSpec::Range(OmegaRange { from, to, points }) => {
                 if *points == 1 {
                     return vec![*from];
                 }
@@ -150,10 +200,12 @@ pub struct ChecksConfig {
 }
 
 impl Default for ChecksConfig {
+    /// What the method achieves with margin: the bundled and test sweeps measure |G″/(μω) − 1|
+    /// ≤ 0.75% and |G′|/|G*| ≤ 0.08% (README).
     fn default() -> Self {
         Self {
-            g_loss_relative: 0.02,
-            g_storage_relative: 0.02,
+            g_loss_relative: 0.01,
+            g_storage_relative: 0.005,
         }
     }
 }
@@ -162,10 +214,20 @@ impl Default for ChecksConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputConfig {
-    /// Results folder; default `reports/<name>`.
+    /// Results folder, relative to the experiment file's folder; default `reports/<name>`
+    /// under the current directory.
     pub folder: Option<String>,
     /// Write a VTK particle snapshot every this many steps (none when absent).
     pub snapshot_every: Option<usize>,
+}
+
+impl OutputConfig {
+    /// Make a relative `folder` relative to `base` (the experiment file's folder).
+    pub fn resolve(&mut self, base: &Path) {
+        if let Some(f) = &self.folder {
+            self.folder = Some(resolve(base, f).display().to_string());
+        }
+    }
 }
 
 /// A SAOS experiment file.
@@ -233,6 +295,46 @@ pub enum ConfigError {
     },
 }
 
+impl ConfigError {
+    /// A refusal of `field` in the file at `path`.
+    pub fn invalid(path: &Path, field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self::Invalid {
+            path: path.display().to_string(),
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// A file that `field` of the file at `path` names and that cannot be read becomes a
+    /// refusal of that field; other errors pass through.
+    pub fn named_by(self, path: &Path, field: &str) -> Self {
+        match self {
+            Self::Read { path: p, source } => {
+                Self::invalid(path, field, format!("cannot read {p}: {source}"))
+            }
+            e => e,
+        }
+    }
+
+    /// The dotted path of the field at fault, or None when the file could not be read.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Self::Read { .. } => None,
+            Self::Parse { field, .. } | Self::Invalid { field, .. } => Some(field),
+        }
+    }
+}
+
+/// Read and parse the JSON file at `path` into `T`, naming the file and the field on error.
+pub fn read<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, ConfigError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: p.clone(),
+        source,
+    })?;
+    parse(&text, &p)
+}
+
 /// Parse JSON text into `T`, naming the offending field on error.
 pub fn parse<T: for<'de> Deserialize<'de>>(text: &str, path: &str) -> Result<T, ConfigError> {
     let de = &mut serde_json::Deserializer::from_str(text);
@@ -250,42 +352,4 @@ pub fn parse<T: for<'de> Deserialize<'de>>(text: &str, path: &str) -> Result<T, 
             message,
         }
     })
-}
-
-/// Read, parse and validate an experiment file with `check`.
-fn load<T: for<'de> Deserialize<'de>>(
-    path: &Path,
-    check: impl Fn(&T) -> Result<(), validate::Refusal>,
-) -> Result<T, ConfigError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: p.clone(),
-        source,
-    })?;
-    let exp: T = parse(&text, &p)?;
-    check(&exp).map_err(|(field, reason)| ConfigError::Invalid {
-        path: p,
-        field,
-        reason,
-    })?;
-    Ok(exp)
-}
-
-/// Read and validate a SAOS experiment file.
-pub fn load_saos(path: &Path) -> Result<SaosExperiment, ConfigError> {
-    load(path, validate::saos)
-}
-
-/// Read and validate a Taylor–Green experiment file.
-pub fn load_taylor_green(path: &Path) -> Result<taylor_green::TaylorGreenExperiment, ConfigError> {
-    load(path, validate::taylor_green)
-}
-
-/// Read and validate a droplet experiment file for the static (`oscillating = false`) or the
-/// oscillating protocol.
-pub fn load_droplet(
-    path: &Path,
-    oscillating: bool,
-) -> Result<droplet::DropletExperiment, ConfigError> {
-    load(path, |e| validate::droplet(e, oscillating))
 }

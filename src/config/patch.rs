@@ -3,8 +3,7 @@
 //! result goes through the same parser and validation as the file itself, so a bad patch is
 //! refused with the field named, exactly as a bad file would be.
 
-use super::{parse, validate::Refusal, ConfigError};
-use serde::Deserialize;
+use super::ConfigError;
 use serde_json::Value;
 use std::path::Path;
 
@@ -30,34 +29,7 @@ pub fn merge(target: &mut Value, patch: &Value) {
 
 /// Read an experiment file as JSON, naming the file on error.
 pub fn read(path: &Path) -> Result<Value, ConfigError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: p.clone(),
-        source,
-    })?;
-    parse(&text, &p)
-}
-
-/// The file at `path` with `patches` applied in order, parsed and validated by `check`;
-/// errors name `label` (the study and case the patch came from) and the field.
-pub fn load<T: for<'de> Deserialize<'de>>(
-    path: &Path,
-    patches: &[&Value],
-    label: &str,
-    check: impl Fn(&T) -> Result<(), Refusal>,
-) -> Result<T, ConfigError> {
-    let mut v = read(path)?;
-    for p in patches.iter().filter(|p| !p.is_null()) {
-        merge(&mut v, p);
-    }
-    let where_ = format!("{} ({label})", path.display());
-    let exp: T = parse(&v.to_string(), &where_)?;
-    check(&exp).map_err(|(field, reason)| ConfigError::Invalid {
-        path: where_,
-        field,
-        reason,
-    })?;
-    Ok(exp)
+    super::read(path)
 }
 
 #[cfg(test)]

@@ -1,108 +1,35 @@
-//! Study files: a convergence ladder or a set of stability cases, each run on a bundled
-//! experiment file with a JSON merge patch (see `patch`).
+//! Study files: a convergence ladder or a set of stability cases, each run on an experiment
+//! file with a JSON merge patch (see `patch`). The `experiment` paths resolve against the
+//! study file's folder.
 
-use super::droplet::DropletExperiment;
-use super::taylor_green::TaylorGreenExperiment;
-use super::{patch, ConfigError, OutputConfig, SaosExperiment};
+use super::{ConfigError, OutputConfig};
+use crate::experiment::{Experiment, Protocol};
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 use std::path::Path;
 
-/// Which protocol a study runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CaseKind {
-    /// Taylor–Green vortex (error: max|u| against U e^{bt}).
-    TaylorGreen,
-    /// Newtonian SAOS (error: largest |G″/(μω) − 1| over the file's frequencies).
-    Saos,
-    /// Static drop (error: |σ/σ_prescribed − 1| from the Laplace jump).
-    StaticDroplet,
-    /// Oscillating drop (error: |T/T_Rayleigh − 1|).
-    OscillatingDroplet,
-}
-
-/// An experiment of any protocol, parsed and validated.
-#[derive(Clone, Debug, Serialize)]
-#[serde(untagged)]
-pub enum Experiment {
-    /// Taylor–Green.
-    TaylorGreen(TaylorGreenExperiment),
-    /// SAOS.
-    Saos(SaosExperiment),
-    /// A static drop.
-    StaticDroplet(DropletExperiment),
-    /// An oscillating drop.
-    OscillatingDroplet(DropletExperiment),
-}
-
-impl Experiment {
-    /// Its protocol.
-    pub fn kind(&self) -> CaseKind {
-        match self {
-            Self::TaylorGreen(_) => CaseKind::TaylorGreen,
-            Self::Saos(_) => CaseKind::Saos,
-            Self::StaticDroplet(_) => CaseKind::StaticDroplet,
-            Self::OscillatingDroplet(_) => CaseKind::OscillatingDroplet,
-        }
-    }
-}
-
-impl CaseKind {
-    /// The errors against theory this protocol measures; the first is a study's default.
-    pub fn metrics(self) -> &'static [&'static str] {
-        match self {
-            Self::TaylorGreen => &["u_max", "l1_velocity", "l1_pressure", "energy_rate"],
-            Self::Saos => &["g_loss", "g_storage"],
-            Self::StaticDroplet => &["sigma"],
-            Self::OscillatingDroplet => &["period", "damping", "sigma"],
-        }
-    }
-
-    /// Load the experiment file at `path` as this protocol with `patches` applied.
-    pub fn load(
-        self,
-        path: &Path,
-        patches: &[&Value],
-        label: &str,
-    ) -> Result<Experiment, ConfigError> {
-        use super::validate as v;
-        Ok(match self {
-            Self::TaylorGreen => {
-                Experiment::TaylorGreen(patch::load(path, patches, label, v::taylor_green)?)
-            }
-            Self::Saos => Experiment::Saos(patch::load(path, patches, label, v::saos)?),
-            Self::StaticDroplet => {
-                Experiment::StaticDroplet(patch::load(path, patches, label, |e| {
-                    v::droplet(e, false)
-                })?)
-            }
-            Self::OscillatingDroplet => {
-                Experiment::OscillatingDroplet(patch::load(path, patches, label, |e| {
-                    v::droplet(e, true)
-                })?)
-            }
-        })
-    }
-
-    /// The patch that sets resolution `n` on `base`: particles per side (Taylor–Green), along
-    /// the wave axis with the other axes scaled alike (SAOS), or R/L0 (drops, at `radius`).
-    pub fn resolution_patch(self, base: &Experiment, n: usize) -> Value {
-        match base {
-            Experiment::TaylorGreen(_) => json!({ "particles": n }),
-            Experiment::Saos(e) => {
-                let b = &e.domain.particles;
-                let scaled: Vec<usize> = b
-                    .iter()
-                    .map(|&p| ((p * n) as f64 / b[1] as f64).round().max(1.0) as usize)
-                    .collect();
-                json!({ "box": { "particles": scaled } })
-            }
-            Experiment::StaticDroplet(e) | Experiment::OscillatingDroplet(e) => {
-                json!({ "droplet": { "spacing": e.droplet.radius / n as f64, "radii": null } })
-            }
-        }
-    }
+/// What a convergence series is expected to show.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "outcome", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SeriesExpectation {
+    /// The error falls with resolution: the 95% interval of the fitted order lies above 0
+    /// (the default).
+    Converges,
+    /// The error does not fall: the 95% interval of the order does not lie above 0 (a series
+    /// kept to show that a setting is needed).
+    NoConvergence {
+        /// Why it is expected not to converge.
+        reason: String,
+    },
+    /// The fitted order lies in [min, max].
+    Order {
+        /// Lowest order expected.
+        min: f64,
+        /// Highest order expected.
+        max: f64,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// One solver setting of a convergence study: a label and the patch that makes it.
@@ -114,6 +41,9 @@ pub struct SeriesSpec {
     /// Merge patch on the experiment (e.g. `{"solver": {"ppe_tolerance": 1e-4}}`).
     #[serde(default)]
     pub patch: Option<Value>,
+    /// What the series should show; it should converge when absent.
+    #[serde(default)]
+    pub expect: Option<SeriesExpectation>,
 }
 
 /// A convergence study file.
@@ -123,8 +53,8 @@ pub struct ConvergenceStudy {
     /// Study name (also the default output folder name).
     pub name: String,
     /// The protocol.
-    pub case: CaseKind,
-    /// The experiment file it runs (path relative to the working directory).
+    pub case: Protocol,
+    /// The experiment file it runs (relative to the study file's folder).
     pub experiment: String,
     /// Merge patch applied to every run (e.g. a shorter t_end or a single frequency).
     #[serde(default)]
@@ -152,6 +82,7 @@ impl ConvergenceStudy {
             vec![SeriesSpec {
                 label: "default".into(),
                 patch: None,
+                expect: None,
             }]
         })
     }
@@ -181,6 +112,16 @@ pub struct DtOverride {
     pub factor: f64,
 }
 
+/// What a hard case is expected to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CaseExpectation {
+    /// Run to its duration without a breakdown.
+    Stable,
+    /// Stop with a diagnostic before its duration.
+    Stops,
+}
+
 /// One hard case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -188,8 +129,8 @@ pub struct StabilityCase {
     /// Case name (table row).
     pub name: String,
     /// The protocol whose scene is run.
-    pub case: CaseKind,
-    /// The experiment file.
+    pub case: Protocol,
+    /// The experiment file (relative to the study file's folder).
     pub experiment: String,
     /// Merge patch on it.
     #[serde(default)]
@@ -199,6 +140,10 @@ pub struct StabilityCase {
     /// Push the step past one limit; the adaptive step otherwise.
     #[serde(default)]
     pub dt: Option<DtOverride>,
+    /// What the case should do; either outcome passes when absent, as long as a stop comes
+    /// with a diagnostic.
+    #[serde(default)]
+    pub expect: Option<CaseExpectation>,
 }
 
 /// A stability study file.
@@ -217,29 +162,15 @@ pub struct StabilityStudy {
     pub threads: Option<usize>,
 }
 
-fn invalid(path: &Path, field: impl Into<String>, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.display().to_string(),
-        field: field.into(),
-        reason: reason.into(),
-    }
-}
-
-fn study_name(path: &Path, name: &str) -> Result<(), ConfigError> {
-    if name.trim().is_empty() || name.contains(['/', '\\']) || name.contains("..") {
-        return Err(invalid(
-            path,
-            "name",
-            "must be a non-empty folder name without '/', '\\' or '..'",
-        ));
-    }
-    Ok(())
+/// Refuse a name that is not a plain folder name.
+pub fn study_name(path: &Path, name: &str) -> Result<(), ConfigError> {
+    super::validate::name(name).map_err(|(f, r)| ConfigError::invalid(path, f, r))
 }
 
 /// The analytic reference the convergence error is measured against must exist.
 fn has_reference(path: &Path, e: &Experiment) -> Result<(), ConfigError> {
     match e {
-        Experiment::Saos(s) if s.fluid.pif.is_some() => Err(invalid(
+        Experiment::Saos(s) if s.fluid.pif.is_some() => Err(ConfigError::invalid(
             path,
             "experiment",
             "a SAOS convergence study needs a Newtonian fluid (no fluid.pif): G'' = mu*omega is its reference",
@@ -247,7 +178,7 @@ fn has_reference(path: &Path, e: &Experiment) -> Result<(), ConfigError> {
         Experiment::StaticDroplet(d) | Experiment::OscillatingDroplet(d)
             if !d.surface_tension.expected_sigma().is_some_and(|s| s > 0.0) =>
         {
-            Err(invalid(
+            Err(ConfigError::invalid(
                 path,
                 "experiment",
                 "a droplet convergence study needs a prescribed sigma > 0 (csf) as its reference",
@@ -262,20 +193,14 @@ fn has_reference(path: &Path, e: &Experiment) -> Result<(), ConfigError> {
 pub fn load_convergence(
     path: &Path,
 ) -> Result<(ConvergenceStudy, Vec<Vec<Experiment>>), ConfigError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: p.clone(),
-        source,
-    })?;
-    let s: ConvergenceStudy = super::parse(&text, &p)?;
+    let s: ConvergenceStudy = super::read(path)?;
     study_name(path, &s.name)?;
-    if s.threads == Some(0) {
-        return Err(invalid(path, "threads", "must be at least 1"));
-    }
+    super::validate::threads_field("threads", s.threads)
+        .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;
     if let Some(m) = &s.metric {
         let known = s.case.metrics();
         if !known.contains(&m.as_str()) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 "metric",
                 format!(
@@ -288,7 +213,7 @@ pub fn load_convergence(
     }
     let r = &s.resolutions;
     if r.len() < 4 {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "resolutions",
             format!(
@@ -302,7 +227,7 @@ pub fn load_convergence(
         // Integer resolutions cannot hit 1.4 exactly: allow the rounding of one unit.
         let slack = 1.0 / r[k - 1].max(1) as f64;
         if !(1.4 - slack..=2.0 + slack).contains(&ratio) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("resolutions[{k}]"),
                 format!(
@@ -315,31 +240,44 @@ pub fn load_convergence(
     }
     let series = s.series();
     if series.is_empty() {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "series",
             "needs at least one series (or leave it out)",
         ));
     }
     for (k, a) in series.iter().enumerate() {
+        if let Some(SeriesExpectation::Order { min, max, .. }) = a.expect {
+            if !(min.is_finite() && max.is_finite() && min <= max) {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("series[{k}].expect"),
+                    format!("needs finite min ≤ max (got {min}, {max})"),
+                ));
+            }
+        }
         if a.label.trim().is_empty() {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("series[{k}].label"),
                 "must not be empty",
             ));
         }
         if series[..k].iter().any(|b| b.label == a.label) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("series[{k}].label"),
                 format!("`{}` is used twice", a.label),
             ));
         }
     }
-    let exp_path = Path::new(&s.experiment);
+    let exp_path = super::resolve(&super::base_dir(path), &s.experiment);
+    let exp_path = exp_path.as_path();
     let common = s.patch.clone().unwrap_or(Value::Null);
-    let base = s.case.load(exp_path, &[&common], "study patch")?;
+    let base = s
+        .case
+        .load_patched(exp_path, &[&common], "study patch")
+        .map_err(|e| e.named_by(path, "experiment"))?;
     has_reference(path, &base)?;
     let mut all = Vec::new();
     for a in &series {
@@ -348,7 +286,10 @@ pub fn load_convergence(
         for &n in r {
             let res = s.case.resolution_patch(&base, n);
             let label = format!("series `{}`, resolution {n}", a.label);
-            row.push(s.case.load(exp_path, &[&common, &own, &res], &label)?);
+            row.push(
+                s.case
+                    .load_patched(exp_path, &[&common, &own, &res], &label)?,
+            );
         }
         all.push(row);
     }
@@ -358,30 +299,28 @@ pub fn load_convergence(
 /// Read and validate a stability study; every case's experiment is built and validated before
 /// anything runs.
 pub fn load_stability(path: &Path) -> Result<(StabilityStudy, Vec<Experiment>), ConfigError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: p.clone(),
-        source,
-    })?;
-    let s: StabilityStudy = super::parse(&text, &p)?;
+    let s: StabilityStudy = super::read(path)?;
     study_name(path, &s.name)?;
-    if s.threads == Some(0) {
-        return Err(invalid(path, "threads", "must be at least 1"));
-    }
+    super::validate::threads_field("threads", s.threads)
+        .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;
     if s.cases.is_empty() {
-        return Err(invalid(path, "cases", "needs at least one case"));
+        return Err(ConfigError::invalid(
+            path,
+            "cases",
+            "needs at least one case",
+        ));
     }
     let mut exps = Vec::new();
     for (k, c) in s.cases.iter().enumerate() {
         if c.name.trim().is_empty() || s.cases[..k].iter().any(|b| b.name == c.name) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("cases[{k}].name"),
                 "must be non-empty and unique",
             ));
         }
         if !(c.duration.is_finite() && c.duration > 0.0) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 format!("cases[{k}].duration"),
                 format!("must be a positive time (got {})", c.duration),
@@ -389,7 +328,7 @@ pub fn load_stability(path: &Path) -> Result<(StabilityStudy, Vec<Experiment>), 
         }
         if let Some(d) = c.dt {
             if !(d.factor.is_finite() && d.factor > 0.0) {
-                return Err(invalid(
+                return Err(ConfigError::invalid(
                     path,
                     format!("cases[{k}].dt.factor"),
                     format!("must be positive (got {})", d.factor),
@@ -397,11 +336,12 @@ pub fn load_stability(path: &Path) -> Result<(StabilityStudy, Vec<Experiment>), 
             }
         }
         let own = c.patch.clone().unwrap_or(Value::Null);
-        exps.push(c.case.load(
-            Path::new(&c.experiment),
-            &[&own],
-            &format!("case `{}`", c.name),
-        )?);
+        let file = super::resolve(&super::base_dir(path), &c.experiment);
+        exps.push(
+            c.case
+                .load_patched(&file, &[&own], &format!("case `{}`", c.name))
+                .map_err(|e| e.named_by(path, &format!("cases[{k}].experiment")))?,
+        );
     }
     Ok((s, exps))
 }

@@ -20,7 +20,8 @@ pub struct Target {
 pub struct PifTune {
     /// Name (also the default output folder name).
     pub name: String,
-    /// Results folder of an assembled map (`rheo map` or `rheo merge` output).
+    /// Results folder of an assembled map (`rheo map` or `rheo merge` output), relative to
+    /// the tuning file's folder.
     pub map: String,
     /// The target.
     pub target: Target,
@@ -45,35 +46,24 @@ fn default_tolerance() -> f64 {
     0.05
 }
 
-fn invalid(path: &Path, field: &str, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.display().to_string(),
-        field: field.into(),
-        reason: reason.into(),
-    }
-}
-
-/// Read and validate a tuning file (the map folder is checked when it is read).
-pub fn load_tune(path: &Path) -> Result<PifTune, ConfigError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        path: p.clone(),
-        source,
-    })?;
-    let t: PifTune = super::parse(&text, &p)?;
-    if t.name.trim().is_empty() || t.name.contains(['/', '\\']) || t.name.contains("..") {
-        return Err(invalid(
-            path,
-            "name",
-            "must be a non-empty folder name without '/', '\\' or '..'",
-        ));
-    }
+/// Read and validate a tuning file; `map` (when given) replaces the file's map folder. The
+/// map folder is resolved against the file's folder and must hold an assembled map.
+pub fn load_tune(path: &Path, map: Option<&Path>) -> Result<PifTune, ConfigError> {
+    let mut t: PifTune = super::read(path)?;
+    t.output.resolve(&super::base_dir(path));
+    t.map = match map {
+        Some(m) => m.display().to_string(),
+        None => super::resolve(&super::base_dir(path), &t.map)
+            .display()
+            .to_string(),
+    };
+    super::study::study_name(path, &t.name)?;
     for (f, v) in [
         ("target.mu_eff", t.target.mu_eff),
         ("target.sigma", t.target.sigma),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(invalid(
+            return Err(ConfigError::invalid(
                 path,
                 f,
                 format!("must be a positive number (got {v})"),
@@ -81,24 +71,23 @@ pub fn load_tune(path: &Path) -> Result<PifTune, ConfigError> {
         }
     }
     if !(1..=20).contains(&t.refine_runs) {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "refine_runs",
             format!("must lie in 1..=20 (got {})", t.refine_runs),
         ));
     }
     if !(t.tolerance.is_finite() && t.tolerance > 0.0 && t.tolerance < 1.0) {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "tolerance",
             format!("must lie in (0, 1) (got {})", t.tolerance),
         ));
     }
-    if t.threads == Some(0) {
-        return Err(invalid(path, "threads", "must be at least 1"));
-    }
+    super::validate::threads_field("threads", t.threads)
+        .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;
     if !Path::new(&t.map).join("map.json").is_file() {
-        return Err(invalid(
+        return Err(ConfigError::invalid(
             path,
             "map",
             format!(

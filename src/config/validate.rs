@@ -3,7 +3,7 @@
 
 use super::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
 use super::taylor_green::TaylorGreenExperiment;
-use super::{KernelConfig, OmegaSpec, SaosExperiment};
+use super::{memory, KernelConfig, OmegaRange, OmegaSpec, SaosExperiment};
 use crate::engine::settings::{SolverSettings, ViscousIntegration, ViscousOperator};
 
 /// (dotted field path, reason).
@@ -81,7 +81,8 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
     Ok(())
 }
 
-fn name(name: &str) -> Result<(), Refusal> {
+/// Refuse a name that is not a plain folder name.
+pub fn name(name: &str) -> Result<(), Refusal> {
     if name.trim().is_empty() || name.contains(['/', '\\']) || name.contains("..") {
         return refuse(
             "name",
@@ -108,11 +109,29 @@ fn kernel(k: &KernelConfig) -> Result<(), Refusal> {
     Ok(())
 }
 
-fn threads(t: Option<usize>) -> Result<(), Refusal> {
-    if t == Some(0) {
-        return refuse("threads", "must be at least 1");
+/// More worker threads than this is a typo, not a machine.
+const MAX_THREADS: usize = 1024;
+
+/// Validate a `threads` field (`field` names it).
+pub fn threads_field(field: &str, t: Option<usize>) -> Result<(), Refusal> {
+    match t {
+        Some(0) => refuse(field, "must be at least 1"),
+        Some(n) if n > MAX_THREADS => {
+            refuse(field, format!("must be at most {MAX_THREADS} (got {n})"))
+        }
+        _ => Ok(()),
     }
-    Ok(())
+}
+
+fn threads(t: Option<usize>) -> Result<(), Refusal> {
+    threads_field("threads", t)
+}
+
+/// How many runs of an experiment with `units` units go at once on `threads` (all cores by
+/// default).
+fn concurrent(units: usize, threads: Option<usize>) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    units.min(threads.unwrap_or(cores)).max(1)
 }
 
 fn non_negative(field: &str, x: f64) -> Result<(), Refusal> {
@@ -178,8 +197,9 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     }
     kernel(&e.kernel)?;
     let volume: f64 = e.domain.length.iter().product();
-    let n: usize = e.domain.particles.iter().product();
-    let l0 = (volume / n as f64).powf(1.0 / d as f64);
+    // In floating point: a product of large counts must be refused, not overflow.
+    let n: f64 = e.domain.particles.iter().map(|&p| p as f64).product();
+    let l0 = (volume / n).powf(1.0 / d as f64);
     let support = 2.0 * e.kernel.h_over_dx * l0;
     for (k, &l) in e.domain.length.iter().enumerate() {
         if support >= 0.5 * l {
@@ -209,7 +229,7 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
                 positive(&format!("saos.omega[{k}]"), w)?;
             }
         }
-        OmegaSpec::Range { from, to, points } => {
+        OmegaSpec::Range(OmegaRange { from, to, points }) => {
             positive("saos.omega.from", *from)?;
             positive("saos.omega.to", *to)?;
             if to < from {
@@ -228,6 +248,12 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     }
     if e.saos.periods == 0 {
         return refuse("saos.periods", "must be at least 1 (got 0)");
+    }
+    if e.saos.transient_periods == 0 {
+        return refuse(
+            "saos.transient_periods",
+            "must be at least 1: the steady-state test compares each period with the one before, so the first period is always transient",
+        );
     }
     in_range("saos.steady_tolerance", e.saos.steady_tolerance, 0.0, 0.5)?;
     if e.saos.max_transient_periods < e.saos.transient_periods {
@@ -249,7 +275,9 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     positive("checks.g_loss_relative", e.checks.g_loss_relative)?;
     positive("checks.g_storage_relative", e.checks.g_storage_relative)?;
     output(&e.output)?;
-    threads(e.threads)
+    threads(e.threads)?;
+    let runs = concurrent(e.saos.omega.values().len(), e.threads);
+    memory::check("box.particles", d, n, e.kernel.h_over_dx, runs)
 }
 
 /// Validate a Taylor–Green experiment.
@@ -274,7 +302,9 @@ pub fn taylor_green(e: &TaylorGreenExperiment) -> Result<(), Refusal> {
     solver(&e.solver)?;
     positive("checks.u_max_relative", e.checks.u_max_relative)?;
     output(&e.output)?;
-    threads(e.threads)
+    threads(e.threads)?;
+    let n = e.particles as f64;
+    memory::check("particles", 2, n * n, e.kernel.h_over_dx, 1)
 }
 
 /// Fewest particles across a drop's diameter that still resolve a curvature.
@@ -394,7 +424,28 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     positive("checks.damping_relative", e.checks.damping_relative)?;
     solver(&e.solver)?;
     output(&e.output)?;
-    threads(e.threads)
+    threads(e.threads)?;
+    // The largest drop: a d-ball of its widest radius over the lattice cell.
+    let d = e.dimension;
+    let r_max = radii.iter().map(|r| r.1).fold(0.0, f64::max) * stretch;
+    let ball = if d == 2 {
+        std::f64::consts::PI * r_max * r_max
+    } else {
+        4.0 / 3.0 * std::f64::consts::PI * r_max.powi(3)
+    };
+    let n = ball / dr.spacing.powi(d as i32);
+    let field = if oscillating || dr.radii.is_none() {
+        "droplet.radius"
+    } else {
+        "droplet.radii"
+    };
+    memory::check(
+        field,
+        d,
+        n,
+        e.kernel.h_over_dx,
+        concurrent(radii.len(), e.threads),
+    )
 }
 
 /// The PIF block: S ≥ 0, φ > 0, 0 < x2 ≤ the kernel support and below half the box.

@@ -3,23 +3,23 @@
 
 pub use super::breakdown::Breakdown;
 use super::domain::{PeriodicBox, Vect};
+use super::force::{ForceContext, ForceModel};
 use super::free_surface::{self, FreeSurface};
 use super::kernel::WendlandC4;
 use super::neighbours::{build_pairs, Pairs};
 use super::operators;
 use super::ppe;
 use super::settings::SolverSettings;
-use super::shifting::{shift_vectors, SurfaceBand};
-use super::sparse::Pattern;
+use super::shifting::{shift_vectors, ShiftInput, SurfaceBand};
+use super::sparse::{Pattern, SymOp};
 use super::timestep::TimestepLimits;
-use crate::physics::{ForceContext, ForceModel};
 use nalgebra::SMatrix;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Material constants of a Newtonian fluid.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Fluid {
     /// Rest density ρ0 (mass/length^d).
     pub density: f64,
@@ -28,7 +28,7 @@ pub struct Fluid {
 }
 
 /// Wall time spent in each part of the step (seconds, accumulated).
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timers {
     /// Cell list and pair geometry.
     pub neighbours: f64,
@@ -44,6 +44,16 @@ impl Timers {
     /// Sum of all parts (seconds).
     pub fn total(&self) -> f64 {
         self.neighbours + self.ppe_assembly + self.ppe_solve + self.rest
+    }
+
+    /// The part-by-part sum of two timers (s).
+    pub fn plus(&self, o: &Timers) -> Timers {
+        Timers {
+            neighbours: self.neighbours + o.neighbours,
+            ppe_assembly: self.ppe_assembly + o.ppe_assembly,
+            ppe_solve: self.ppe_solve + o.ppe_solve,
+            rest: self.rest + o.rest,
+        }
     }
 }
 
@@ -64,48 +74,137 @@ pub struct StepReport {
     pub surface_particles: usize,
 }
 
-/// A particle system advanced by ISPH in a periodic box, optionally with a free surface.
+/// A particle system advanced by ISPH in a periodic box, optionally with a free surface. Built
+/// by `SimulationBuilder`, which resolves the `auto` solver settings once it knows the scene.
 #[derive(Debug)]
 pub struct Simulation<const D: usize> {
-    /// The periodic box.
-    pub domain: PeriodicBox<D>,
-    /// Kernel (carries h).
-    pub kernel: WendlandC4<D>,
+    pub(super) domain: PeriodicBox<D>,
+    pub(super) kernel: WendlandC4<D>,
     /// Initial particle spacing L0 (length).
-    pub l0: f64,
-    /// Particle volume V = m/ρ0 (length^d).
-    pub volume: f64,
-    /// The fluid.
-    pub fluid: Fluid,
-    /// Numerical settings.
-    pub settings: SolverSettings,
-    /// Explicit force terms of the predictor (chosen by the scene).
-    pub forces: Vec<Box<dyn ForceModel<D>>>,
-    /// Positions (length).
-    pub pos: Vec<Vect<D>>,
-    /// Velocities (length/time).
-    pub vel: Vec<Vect<D>>,
-    /// Pressure (pressure units), mean zero.
-    pub pressure: Vec<f64>,
-    /// Time (time).
-    pub t: f64,
-    /// Steps taken.
-    pub steps: usize,
-    /// Time spent per part of the step.
-    pub timers: Timers,
-    /// Sum of PPE iterations over all steps.
-    pub ppe_iterations_total: usize,
+    pub(super) l0: f64,
+    /// Particle volume V = L0^d (length^d).
+    pub(super) volume: f64,
+    pub(super) fluid: Fluid,
+    /// Settings with every `auto` resolved for this scene.
+    pub(super) settings: SolverSettings,
+    pub(super) forces: Vec<Box<dyn ForceModel<D>>>,
+    pub(super) pos: Vec<Vect<D>>,
+    pub(super) vel: Vec<Vect<D>>,
+    /// Pressure (pressure units); mean zero in a periodic box.
+    pub(super) pressure: Vec<f64>,
+    pub(super) t: f64,
+    pub(super) steps: usize,
+    pub(super) timers: Timers,
+    pub(super) ppe_iterations_total: usize,
     /// Largest force-model acceleration of the last step (length/time²).
-    pub last_accel_max: f64,
-    /// Speed above which the run is declared runaway (length/time); set by the protocol.
-    pub speed_limit: f64,
-    /// Free-surface treatment; `None` for a fully periodic fluid.
-    pub free_surface: Option<FreeSurface>,
-    /// Shepard sums of the last step (free-surface scenes only; dimensionless).
-    pub shepard: Vec<f64>,
+    pub(super) last_accel_max: f64,
+    /// Speed above which the run is declared runaway (length/time).
+    pub(super) speed_limit: f64,
+    pub(super) free_surface: Option<FreeSurface>,
+    /// Shepard sums of the last step (free-surface scenes only).
+    pub(super) shepard: Vec<f64>,
     /// Free-surface flags of the last step (free-surface scenes only).
-    pub surface: Vec<bool>,
+    pub(super) surface: Vec<bool>,
     pub(super) work: Work<D>,
+}
+
+/// Everything a simulation is made of; `build` resolves the solver's `auto` choices for the
+/// scene (with or without a free surface) once, so no later call can change them.
+#[derive(Debug)]
+pub struct SimulationBuilder<const D: usize> {
+    domain: PeriodicBox<D>,
+    pos: Vec<Vect<D>>,
+    vel: Option<Vec<Vect<D>>>,
+    l0: f64,
+    h: f64,
+    fluid: Fluid,
+    settings: SolverSettings,
+    forces: Vec<Box<dyn ForceModel<D>>>,
+    free_surface: Option<FreeSurface>,
+    speed_limit: f64,
+}
+
+impl<const D: usize> SimulationBuilder<D> {
+    /// Particles at `pos` with spacing `l0` and smoothing length `h` (length) of `fluid` in
+    /// `domain`, at rest, default solver settings, no force, no free surface.
+    pub fn new(domain: PeriodicBox<D>, pos: Vec<Vect<D>>, l0: f64, h: f64, fluid: Fluid) -> Self {
+        Self {
+            domain,
+            pos,
+            vel: None,
+            l0,
+            h,
+            fluid,
+            settings: SolverSettings::default(),
+            forces: Vec::new(),
+            free_surface: None,
+            speed_limit: f64::INFINITY,
+        }
+    }
+
+    /// Numerical settings (`auto` choices are resolved by `build`).
+    pub fn settings(mut self, s: SolverSettings) -> Self {
+        self.settings = s;
+        self
+    }
+
+    /// The explicit force terms.
+    pub fn forces(mut self, f: Vec<Box<dyn ForceModel<D>>>) -> Self {
+        self.forces = f;
+        self
+    }
+
+    /// Initial velocities, one per particle (length/time).
+    pub fn velocities(mut self, v: Vec<Vect<D>>) -> Self {
+        self.vel = Some(v);
+        self
+    }
+
+    /// A free surface: Dirichlet PPE rows on surface particles (p = 0 plus any surface
+    /// pressure a force model adds), tangential shifting near them.
+    pub fn free_surface(mut self, fs: FreeSurface) -> Self {
+        self.free_surface = Some(fs);
+        self
+    }
+
+    /// Speed above which a step is declared runaway (length/time).
+    pub fn speed_limit(mut self, u: f64) -> Self {
+        self.speed_limit = u;
+        self
+    }
+
+    /// The simulation; each particle has volume L0^d.
+    pub fn build(self) -> Simulation<D> {
+        let n = self.pos.len();
+        let domain = self.domain;
+        let pos: Vec<Vect<D>> = self.pos.iter().map(|r| domain.wrap(r)).collect();
+        let vel = match self.vel {
+            Some(v) if v.len() == n => v,
+            _ => vec![Vect::<D>::zeros(); n],
+        };
+        Simulation {
+            domain,
+            kernel: WendlandC4::new(self.h),
+            l0: self.l0,
+            volume: self.l0.powi(D as i32),
+            fluid: self.fluid,
+            settings: self.settings.resolved(self.free_surface.is_some()),
+            forces: self.forces,
+            vel,
+            pressure: vec![0.0; n],
+            pos,
+            t: 0.0,
+            steps: 0,
+            timers: Timers::default(),
+            ppe_iterations_total: 0,
+            last_accel_max: 0.0,
+            speed_limit: self.speed_limit,
+            free_surface: self.free_surface,
+            shepard: Vec::new(),
+            surface: Vec::new(),
+            work: Work::default(),
+        }
+    }
 }
 
 /// Buffers reused from step to step (the predictor in `predictor.rs` shares them).
@@ -133,50 +232,99 @@ pub(super) struct Work<const D: usize> {
 }
 
 impl<const D: usize> Simulation<D> {
-    /// A fluid at rest at `pos` with spacing `l0`, smoothing length `h` (length); each particle
-    /// has volume L0^d.
-    pub fn new(
-        domain: PeriodicBox<D>,
-        pos: Vec<Vect<D>>,
-        l0: f64,
-        h: f64,
-        fluid: Fluid,
-        settings: SolverSettings,
-        forces: Vec<Box<dyn ForceModel<D>>>,
-    ) -> Self {
-        let n = pos.len();
-        let pos: Vec<Vect<D>> = pos.iter().map(|r| domain.wrap(r)).collect();
-        let volume = l0.powi(D as i32);
-        Self {
-            domain,
-            kernel: WendlandC4::new(h),
-            l0,
-            volume,
-            fluid,
-            // A scene with a free surface resolves its settings before (protocols::droplet).
-            settings: settings.resolved(false),
-            forces,
-            vel: vec![Vect::<D>::zeros(); n],
-            pressure: vec![0.0; n],
-            pos,
-            t: 0.0,
-            steps: 0,
-            timers: Timers::default(),
-            ppe_iterations_total: 0,
-            last_accel_max: 0.0,
-            speed_limit: f64::INFINITY,
-            free_surface: None,
-            shepard: Vec::new(),
-            surface: Vec::new(),
-            work: Work::default(),
-        }
+    /// Positions (length).
+    pub fn pos(&self) -> &[Vect<D>] {
+        &self.pos
     }
 
-    /// The same system with a free surface: Dirichlet PPE rows on surface particles (p = 0 plus
-    /// any surface pressure a force model adds), tangential shifting near them.
-    pub fn with_free_surface(mut self, fs: FreeSurface) -> Self {
-        self.free_surface = Some(fs);
-        self
+    /// Velocities (length/time).
+    pub fn vel(&self) -> &[Vect<D>] {
+        &self.vel
+    }
+
+    /// Pressure (pressure units).
+    pub fn pressure(&self) -> &[f64] {
+        &self.pressure
+    }
+
+    /// Time (time).
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Initial particle spacing L0 (length).
+    pub fn l0(&self) -> f64 {
+        self.l0
+    }
+
+    /// The kernel (carries h).
+    pub fn kernel(&self) -> &WendlandC4<D> {
+        &self.kernel
+    }
+
+    /// Particle volume V = L0^d (length^d).
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// The fluid.
+    pub fn fluid(&self) -> Fluid {
+        self.fluid
+    }
+
+    /// The solver settings as resolved for this scene.
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    /// The explicit force terms.
+    pub fn forces(&self) -> &[Box<dyn ForceModel<D>>] {
+        &self.forces
+    }
+
+    /// The periodic box.
+    pub fn domain(&self) -> &PeriodicBox<D> {
+        &self.domain
+    }
+
+    /// Whether the scene has a free surface.
+    pub fn has_free_surface(&self) -> bool {
+        self.free_surface.is_some()
+    }
+
+    /// Free-surface flags of the last step (empty without a free surface or before a step).
+    pub fn surface(&self) -> &[bool] {
+        &self.surface
+    }
+
+    /// Shepard sums of the last step (free-surface scenes only; dimensionless).
+    pub fn shepard(&self) -> &[f64] {
+        &self.shepard
+    }
+
+    /// Time spent per part of the step so far (s).
+    pub fn timers(&self) -> Timers {
+        self.timers
+    }
+
+    /// Forget the time spent so far (a benchmark's warm-up).
+    pub fn reset_timers(&mut self) {
+        self.timers = Timers::default();
+    }
+
+    /// PPE iterations summed over all steps.
+    pub fn ppe_iterations_total(&self) -> usize {
+        self.ppe_iterations_total
+    }
+
+    /// Set the speed above which a step is declared runaway (length/time).
+    pub fn set_speed_limit(&mut self, u: f64) {
+        self.speed_limit = u;
     }
 
     /// Shepard sums and surface flags at the current pair list.
@@ -368,21 +516,26 @@ impl<const D: usize> Simulation<D> {
         t_asm += clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
+        let op = SymOp {
+            pattern: &w.pattern,
+            val: &w.neg_lap,
+        };
         let solved = if self.free_surface.is_some() {
+            let bc = ppe::Dirichlet {
+                fixed: &self.surface,
+                values: &w.p_surface,
+            };
             ppe::solve_dirichlet(
-                &w.pattern,
-                &w.neg_lap,
+                op,
                 &mut w.rhs,
-                &self.surface,
-                &w.p_surface,
+                bc,
                 &mut self.pressure,
                 &mut w.ppe,
                 &self.settings,
             )
         } else {
             ppe::solve_periodic(
-                &w.pattern,
-                &w.neg_lap,
+                op,
                 &mut w.rhs,
                 &mut self.pressure,
                 &mut w.ppe,
@@ -427,21 +580,20 @@ impl<const D: usize> Simulation<D> {
         w.shift.clear();
         w.shift.resize(n, Vect::<D>::zeros());
         if self.settings.shifting.enabled {
-            let w_l0 = self.kernel.w(self.l0);
-            shift_vectors(
-                &w.pairs,
-                self.volume,
-                self.kernel.h,
-                w_l0,
+            let input = ShiftInput {
+                pairs: &w.pairs,
+                volume: self.volume,
+                h: self.kernel.h,
+                w_l0: self.kernel.w(self.l0),
                 dt,
-                &w.ustar,
-                &self.settings.shifting,
-                self.free_surface.map(|_| SurfaceBand {
+                vel: &w.ustar,
+                cfg: &self.settings.shifting,
+                surface: self.free_surface.map(|_| SurfaceBand {
                     band: &w.band,
                     normal: &w.normal,
                 }),
-                &mut w.shift,
-            );
+            };
+            shift_vectors(&input, &mut w.shift);
             w.grad_u.resize(n, SMatrix::zeros());
             operators::velocity_gradient(&w.pairs, self.volume, &w.ustar, &mut w.grad_u);
             // First-order Taylor correction of the velocity carried to the shifted position.

@@ -86,36 +86,46 @@ impl Factor {
         rhs: &[f64],
         x: &mut [f64],
         k: usize,
-        tol: f64,
-        it: usize,
+        tol: Tolerance,
     ) -> Result<SolveStats, SolveFailure> {
         match self {
-            Factor::Ic0(m) => run(op, m, rhs, x, k, tol, it),
-            Factor::Ict(m) => run(op, m, rhs, x, k, tol, it),
-            Factor::Jacobi(m) => run(op, m, rhs, x, k, tol, it),
+            Factor::Ic0(m) => run(op, m, rhs, x, k, tol),
+            Factor::Ict(m) => run(op, m, rhs, x, k, tol),
+            Factor::Jacobi(m) => run(op, m, rhs, x, k, tol),
         }
     }
 }
 
+/// Where a conjugate-gradient solve stops.
+#[derive(Clone, Copy, Debug)]
+pub struct Tolerance {
+    /// Relative residual ‖r‖/‖b‖ to reach.
+    pub relative: f64,
+    /// Iteration cap.
+    pub max_iterations: usize,
+}
+
 impl CachedPreconditioner {
-    /// Solve A x = b (one column) reusing the cached factor while it is at most `refresh` solves
-    /// old; Jacobi is always rebuilt (it costs nothing).
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
+    /// Solve A x = b (one column) with the preconditioner kind, refresh period, tolerance and
+    /// iteration cap of `settings`, reusing the cached factor while it is at most
+    /// `preconditioner_refresh` solves old; Jacobi is always rebuilt (it costs nothing).
+    pub fn solve_with(
         &mut self,
-        pattern: &Pattern,
-        val: &[f64],
-        kind: Preconditioner,
-        refresh: usize,
+        op: SymOp<'_>,
         rhs: &[f64],
         x: &mut [f64],
-        rel_tol: f64,
-        max_iters: usize,
+        settings: &super::settings::SolverSettings,
     ) -> Result<SolveStats, SolveFailure> {
-        let op = SymOp { pattern, val };
-        let stale = self.age >= refresh.max(1) || kind == Preconditioner::Jacobi;
+        let kind = settings.preconditioner;
+        let tol = Tolerance {
+            relative: settings.ppe_tolerance,
+            max_iterations: settings.ppe_max_iterations,
+        };
+        // Validation refuses a refresh period of 0.
+        let refresh = settings.preconditioner_refresh;
+        let stale = self.age >= refresh || kind == Preconditioner::Jacobi;
         if self.factor.is_none() || stale {
-            return self.rebuild_and_run(kind, op, rhs, x, rel_tol, max_iters);
+            return self.rebuild_and_run(kind, op, rhs, x, tol);
         }
         self.age += 1;
         let guess = x.to_vec();
@@ -123,7 +133,7 @@ impl CachedPreconditioner {
             .factor
             .as_ref()
             .expect("factor present")
-            .run(op, rhs, x, 1, rel_tol, max_iters)
+            .run(op, rhs, x, 1, tol)
         {
             Ok(s) => {
                 // Many more iterations than right after a rebuild: refresh on the next solve.
@@ -134,30 +144,9 @@ impl CachedPreconditioner {
             }
             Err(_) => {
                 x.copy_from_slice(&guess);
-                self.rebuild_and_run(kind, op, rhs, x, rel_tol, max_iters)
+                self.rebuild_and_run(kind, op, rhs, x, tol)
             }
         }
-    }
-
-    /// `solve` with the preconditioner kind, refresh, tolerance and iteration cap of `settings`.
-    pub fn solve_with(
-        &mut self,
-        pattern: &Pattern,
-        val: &[f64],
-        rhs: &[f64],
-        x: &mut [f64],
-        settings: &super::settings::SolverSettings,
-    ) -> Result<SolveStats, SolveFailure> {
-        self.solve(
-            pattern,
-            val,
-            settings.preconditioner,
-            settings.preconditioner_refresh,
-            rhs,
-            x,
-            settings.ppe_tolerance,
-            settings.ppe_max_iterations,
-        )
     }
 
     fn rebuild_and_run(
@@ -166,11 +155,10 @@ impl CachedPreconditioner {
         op: SymOp<'_>,
         rhs: &[f64],
         x: &mut [f64],
-        rel_tol: f64,
-        max_iters: usize,
+        tol: Tolerance,
     ) -> Result<SolveStats, SolveFailure> {
         let f = Factor::build(kind, op.pattern, op.val);
-        let r = f.run(op, rhs, x, 1, rel_tol, max_iters);
+        let r = f.run(op, rhs, x, 1, tol);
         self.factor = Some(f);
         self.age = 1;
         if let Ok(s) = &r {
@@ -182,18 +170,15 @@ impl CachedPreconditioner {
 
 /// Solve A X = B for `k` columns stored column-major in `rhs` and `x` (x holds the initial guess),
 /// with a preconditioner built for this matrix.
-#[allow(clippy::too_many_arguments)]
 pub fn solve(
-    pattern: &Pattern,
-    val: &[f64],
+    op: SymOp<'_>,
     precond: Preconditioner,
     rhs: &[f64],
     x: &mut [f64],
     k: usize,
-    rel_tol: f64,
-    max_iters: usize,
+    tol: Tolerance,
 ) -> Result<SolveStats, SolveFailure> {
-    Factor::build(precond, pattern, val).run(SymOp { pattern, val }, rhs, x, k, rel_tol, max_iters)
+    Factor::build(precond, op.pattern, op.val).run(op, rhs, x, k, tol)
 }
 
 fn jacobi(pattern: &Pattern, val: &[f64]) -> JacobiPrecond<f64> {
@@ -206,9 +191,9 @@ fn run<P: Precond<f64>>(
     rhs: &[f64],
     x: &mut [f64],
     k: usize,
-    rel_tol: f64,
-    max_iters: usize,
+    tol: Tolerance,
 ) -> Result<SolveStats, SolveFailure> {
+    let (rel_tol, max_iters) = (tol.relative, tol.max_iterations);
     let n = op.pattern.n();
     let par = Par::Seq;
     let mut mem = MemBuffer::new(conjugate_gradient_scratch(precond, op, k, par));

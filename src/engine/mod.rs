@@ -1,8 +1,12 @@
 //! The ISPH engine: particles in a periodic box advanced by a projection method, with a free
-//! surface where the scene has one.
+//! surface where the scene has one; the force terms it calls (`force`), the one time loop
+//! (`driver`) and the frames snapshot writers take (`frame`).
 
 pub mod breakdown;
 pub mod domain;
+pub mod driver;
+pub mod force;
+pub mod frame;
 pub mod free_surface;
 pub mod isph;
 pub mod kernel;

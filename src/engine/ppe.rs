@@ -7,7 +7,16 @@
 
 use super::linear_solve::{CachedPreconditioner, SolveFailure, SolveStats};
 use super::settings::SolverSettings;
-use super::sparse::Pattern;
+use super::sparse::{Pattern, SymOp};
+
+/// Particles whose pressure is prescribed (free-surface particles) and their values.
+#[derive(Clone, Copy, Debug)]
+pub struct Dirichlet<'a> {
+    /// Flag per particle: p is fixed there.
+    pub fixed: &'a [bool],
+    /// The prescribed pressure per particle (pressure; read where `fixed`).
+    pub values: &'a [f64],
+}
 
 /// Scratch of the PPE solve, kept between steps (the preconditioner's factor lives here).
 #[derive(Debug, Default)]
@@ -17,28 +26,29 @@ pub struct PpeWorkspace {
     precond: CachedPreconditioner,
 }
 
-/// Solve (−∇²) p = rhs with `neg_lap` on `pattern`; `p` holds the warm start and receives the
-/// mean-free solution. `rhs` is modified (made mean-free).
+/// Solve (−∇²) p = rhs with the values of `neg_lap` on its pattern; `p` holds the warm start and
+/// receives the mean-free solution. `rhs` is modified (made mean-free).
 pub fn solve_periodic(
-    pattern: &Pattern,
-    neg_lap: &[f64],
+    neg_lap: SymOp<'_>,
     rhs: &mut [f64],
     p: &mut [f64],
     ws: &mut PpeWorkspace,
     settings: &SolverSettings,
 ) -> Result<SolveStats, SolveFailure> {
     let PpeWorkspace { sys, x, precond } = ws;
+    let pattern = neg_lap.pattern;
     let n = rhs.len();
     let mean = rhs.iter().sum::<f64>() / n as f64;
     rhs.iter_mut().for_each(|b| *b -= mean);
     rhs[0] = 0.0;
     sys.clear();
-    sys.extend_from_slice(neg_lap);
+    sys.extend_from_slice(neg_lap.val);
     pin_first(pattern, sys);
     let p0 = p[0];
     x.clear();
     x.extend(p.iter().map(|v| v - p0));
-    let stats = precond.solve_with(pattern, sys, rhs, x, settings)?;
+    let op = SymOp { pattern, val: sys };
+    let stats = precond.solve_with(op, rhs, x, settings)?;
     let mean = x.iter().sum::<f64>() / n as f64;
     p.iter_mut().zip(x.iter()).for_each(|(p, x)| *p = x - mean);
     Ok(stats)
@@ -57,22 +67,20 @@ fn pin_first(pattern: &Pattern, val: &mut [f64]) {
     val[pattern.diag[0]] = 1.0;
 }
 
-/// Solve (−∇²) p = rhs with p = `values` on particles flagged in `fixed` (a free surface); `p`
+/// Solve (−∇²) p = rhs with p prescribed on the particles `bc` fixes (a free surface); `p`
 /// holds the warm start and receives the solution.
-#[allow(clippy::too_many_arguments)]
 pub fn solve_dirichlet(
-    pattern: &Pattern,
-    neg_lap: &[f64],
+    neg_lap: SymOp<'_>,
     rhs: &mut [f64],
-    fixed: &[bool],
-    values: &[f64],
+    bc: Dirichlet<'_>,
     p: &mut [f64],
     ws: &mut PpeWorkspace,
     settings: &SolverSettings,
 ) -> Result<SolveStats, SolveFailure> {
     let PpeWorkspace { sys, x, precond } = ws;
+    let (pattern, fixed, values) = (neg_lap.pattern, bc.fixed, bc.values);
     sys.clear();
-    sys.extend_from_slice(neg_lap);
+    sys.extend_from_slice(neg_lap.val);
     // Known values move to the right-hand side and their rows and columns are eliminated, so
     // the reduced matrix stays symmetric (and definite).
     for i in 0..pattern.n() {
@@ -99,7 +107,8 @@ pub fn solve_dirichlet(
             .zip(values)
             .map(|((&v, &f), &b)| if f { b } else { v }),
     );
-    let stats = precond.solve_with(pattern, sys, rhs, x, settings)?;
+    let op = SymOp { pattern, val: sys };
+    let stats = precond.solve_with(op, rhs, x, settings)?;
     p.copy_from_slice(x);
     Ok(stats)
 }

@@ -4,7 +4,7 @@
 use super::breakdown::Breakdown;
 use super::domain::Vect;
 use super::isph::Simulation;
-use super::linear_solve::{self, SolveStats};
+use super::linear_solve::{self, SolveStats, Tolerance};
 use super::operators;
 use super::settings::{ViscousIntegration, ViscousOperator};
 use super::sparse::SymOp;
@@ -91,15 +91,21 @@ impl<const D: usize> Simulation<D> {
                 for &d in &w.pattern.diag {
                     w.sys[d] += 1.0;
                 }
+                let sys = SymOp {
+                    pattern: &w.pattern,
+                    val: &w.sys,
+                };
+                let tol = Tolerance {
+                    relative: self.settings.ppe_tolerance,
+                    max_iterations: self.settings.ppe_max_iterations,
+                };
                 let SolveStats { iterations, .. } = linear_solve::solve(
-                    &w.pattern,
-                    &w.sys,
+                    sys,
                     super::linear_solve::Preconditioner::Jacobi,
                     &w.rhs,
                     &mut w.x,
                     D,
-                    self.settings.ppe_tolerance,
-                    self.settings.ppe_max_iterations,
+                    tol,
                 )
                 .map_err(|e| Breakdown::SolveFailed {
                     which: "viscous",

@@ -17,21 +17,39 @@ pub struct SurfaceBand<'a, const D: usize> {
     pub normal: &'a [Vect<D>],
 }
 
+/// What a shift is computed from.
+pub struct ShiftInput<'a, const D: usize> {
+    /// Neighbour pairs with kernel geometry.
+    pub pairs: &'a Pairs<D>,
+    /// Particle volume (length^d).
+    pub volume: f64,
+    /// Smoothing length (length).
+    pub h: f64,
+    /// W(L0), the kernel at the initial spacing (1/length^d).
+    pub w_l0: f64,
+    /// Time step (time).
+    pub dt: f64,
+    /// Velocities (length/time).
+    pub vel: &'a [Vect<D>],
+    /// The shifting settings.
+    pub cfg: &'a Shifting,
+    /// The surface band, in scenes with a free surface.
+    pub surface: Option<SurfaceBand<'a, D>>,
+}
+
 /// Shift δr_i = −D ∇C_i with D = A h |u_i| Δt, capped at `max_fraction_of_h`·h (length); in the
 /// surface band only the tangential part is kept (Lind et al. 2012), so the surface stays put.
-/// `w_l0` = W(L0), the kernel at the initial spacing.
-#[allow(clippy::too_many_arguments)]
-pub fn shift_vectors<const D: usize>(
-    pairs: &Pairs<D>,
-    volume: f64,
-    h: f64,
-    w_l0: f64,
-    dt: f64,
-    vel: &[Vect<D>],
-    cfg: &Shifting,
-    surface: Option<SurfaceBand<'_, D>>,
-    out: &mut [Vect<D>],
-) {
+pub fn shift_vectors<const D: usize>(input: &ShiftInput<'_, D>, out: &mut [Vect<D>]) {
+    let ShiftInput {
+        pairs,
+        volume,
+        h,
+        w_l0,
+        dt,
+        vel,
+        cfg,
+        ref surface,
+    } = *input;
     let cap = cfg.max_fraction_of_h * h;
     out.par_iter_mut().enumerate().for_each(|(i, dr)| {
         let mut grad_c = Vect::<D>::zeros();
@@ -43,7 +61,7 @@ pub fn shift_vectors<const D: usize>(
         grad_c *= volume;
         let d = cfg.coefficient * h * vel[i].norm() * dt;
         let mut s = -grad_c * d;
-        if let Some(sb) = &surface {
+        if let Some(sb) = surface {
             if sb.band[i] {
                 let g = sb.normal[i];
                 let g2 = g.norm_squared();

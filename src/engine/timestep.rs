@@ -1,10 +1,10 @@
 //! Time-step limits (physics.md, "Time step").
 
 use super::settings::{SolverSettings, ViscousIntegration, ViscousOperator};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The limits that applied at one moment (time units); `f64::INFINITY` where a limit does not apply.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TimestepLimits {
     /// CFL: cfl · L0 / u_max.
     pub cfl: f64,

@@ -1,7 +1,7 @@
 //! The SAOS driving force F_x = A sin(l y) sin(ω t) per unit volume (physics.md, "SAOS").
 
-use super::{ForceContext, ForceModel};
 use crate::engine::domain::Vect;
+use crate::engine::force::{ForceContext, ForceModel};
 use rayon::prelude::*;
 
 /// Oscillating shear body force along axis 0, modulated along axis 1.

@@ -3,8 +3,8 @@
 //! f(r) = S [(r − q)²/p − 1] for r ≤ x2 and 0 beyond, p = (x2 − q)²,
 //! q = x2 sqrt(1 + φ)/(1 + sqrt(1 + φ)), so that f(0) = φS, f(q) = −S and f(x2) = 0.
 
-use super::{ForceContext, ForceModel};
 use crate::engine::domain::Vect;
+use crate::engine::force::{ForceContext, ForceModel};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 

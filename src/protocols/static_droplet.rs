@@ -3,17 +3,20 @@
 //! The inner pressure is the mechanical one: the PPE pressure plus the virial pressure of any
 //! pair force (PIF, PISMF), measured on the same particles.
 
-use super::droplet::{self, Cost};
+use super::{droplet, RunContext};
 use crate::config::droplet::DropletExperiment;
+use crate::engine::driver::{Adaptive, Flow};
 use crate::engine::free_surface;
+use crate::engine::isph::{Simulation, StepReport};
+use crate::results::summary::InverseRadiusFit;
+use crate::results::{Check, Cost};
 use crate::scenes::droplet::equivalent_radius;
-use rheo_analysis::droplet::laplace_sigma;
-use serde::Serialize;
-use std::path::Path;
+use rheo_analysis::droplet::{fit_inverse_radius, laplace_sigma};
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// One sample of the settling drop.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Time (time).
     pub t: f64,
@@ -29,7 +32,7 @@ pub struct Sample {
 }
 
 /// Everything one static drop produced.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StaticRun {
     /// Radius asked for (length).
     pub radius_nominal: f64,
@@ -59,66 +62,78 @@ pub struct StaticRun {
     /// The cost.
     pub cost: Cost,
     /// The settling history.
-    #[serde(skip)]
     pub samples: Vec<Sample>,
     /// (distance from the centre, pressure) per particle at the end.
-    #[serde(skip)]
     pub profile: Vec<(f64, f64)>,
     /// Particles (x, y, p) at the start and at the end.
-    #[serde(skip)]
     pub views: [Vec<(f64, f64, f64)>; 2],
 }
 
-/// Run one static drop of radius `radius`; snapshots (if asked for) go under `folder`.
-pub fn run<const D: usize>(exp: &DropletExperiment, radius: f64, folder: &Path) -> StaticRun {
+/// Error of a measured σ against the expected one: relative where σ_expected > 0, absolute
+/// where it is 0 (no force), none where it is not prescribed (PISMF).
+pub fn sigma_error(measured: f64, expected: Option<f64>) -> Option<f64> {
+    match expected {
+        Some(e) if e > 0.0 => Some(measured / e - 1.0),
+        Some(_) => Some(measured),
+        None => None,
+    }
+}
+
+/// Run one static drop of radius `radius`.
+pub fn run<const D: usize>(
+    exp: &DropletExperiment,
+    radius: f64,
+    ctx: &RunContext<'_>,
+) -> StaticRun {
     let clock = Instant::now();
     let mut sim = droplet::build::<D>(exp, radius, false);
-    let r_eq = equivalent_radius(D, sim.len(), sim.volume);
+    let r_eq = equivalent_radius(D, sim.len(), sim.volume());
     let q = &exp.equilibrium;
     let scale = droplet::speed_scale(exp, &sim, r_eq);
-    // A drop at rest with no force would take no step limit at all: never step more coarsely
-    // than 1/200 of the run.
-    let dt_cap = q.duration / 200.0;
-    sim.speed_limit = if scale > 0.0 {
+    sim.set_speed_limit(if scale > 0.0 {
         100.0 * scale
     } else {
-        100.0 * sim.l0 / q.duration
-    };
+        100.0 * sim.l0() / q.duration
+    });
     let first_view = droplet::particle_view(&sim);
     let mut samples = Vec::new();
     let mut peak = 0.0f64;
     let mut settled = false;
-    let stem = format!("static_R{radius}");
-    let mut failure = None;
-    let mut snaps = match droplet::snapshots(exp, folder, &stem) {
-        Ok(s) => s,
-        Err(e) => {
-            failure = Some(format!("creating the snapshot folder: {e}"));
-            None
+    let unit = format!("R = {radius}");
+    let mut observe = |sim: &Simulation<D>, _: &StepReport| {
+        let c = droplet::centre(sim);
+        let inner = |i: usize| (sim.pos()[i] - c).norm() < 0.5 * r_eq;
+        let (sum, count) = (0..sim.len())
+            .filter(|&i| inner(i))
+            .fold((0.0, 0usize), |(s, n), i| (s + sim.pressure()[i], n + 1));
+        let p_virial = sim.virial_pressure(inner);
+        let ke = sim.kinetic_energy();
+        peak = peak.max(ke);
+        samples.push(Sample {
+            t: sim.t(),
+            kinetic_energy: ke,
+            u_max: sim.u_max(),
+            p_inner: sum / count.max(1) as f64 + p_virial,
+            p_virial,
+        });
+        ctx.report(&unit, sim.t(), q.duration, "settling");
+        settled = sim.steps() >= 20 && peak > 0.0 && ke < q.kinetic_energy_ratio * peak;
+        if settled {
+            Flow::Stop
+        } else {
+            Flow::Continue
         }
     };
-    if failure.is_none() {
-        failure = droplet::drive(&mut sim, q.duration, dt_cap, snaps.as_mut(), |sim| {
-            let c = droplet::centre(sim);
-            let inner = |i: usize| (sim.pos[i] - c).norm() < 0.5 * r_eq;
-            let (sum, count) = (0..sim.len())
-                .filter(|&i| inner(i))
-                .fold((0.0, 0usize), |(s, n), i| (s + sim.pressure[i], n + 1));
-            let p_virial = sim.virial_pressure(inner);
-            let ke = sim.kinetic_energy();
-            peak = peak.max(ke);
-            samples.push(Sample {
-                t: sim.t,
-                kinetic_energy: ke,
-                u_max: sim.u_max(),
-                p_inner: sum / count.max(1) as f64 + p_virial,
-                p_virial,
-            });
-            settled = sim.steps >= 20 && peak > 0.0 && ke < q.kinetic_energy_ratio * peak;
-            settled
-        });
-    }
-    let t_end = sim.t;
+    // A drop at rest with no force would take no step limit at all: never step more coarsely
+    // than 1/200 of the run.
+    let mut rule = Adaptive {
+        t_end: q.duration,
+        u_floor: 0.0,
+        cap: q.duration / 200.0,
+    };
+    let stem = format!("static_R{radius}");
+    let failure = super::drive_run(&mut sim, &mut rule, &mut [&mut observe], &stem, ctx);
+    let t_end = sim.t();
     let window: Vec<&Sample> = samples
         .iter()
         .filter(|s| s.t >= t_end * (1.0 - q.average_fraction))
@@ -134,11 +149,12 @@ pub fn run<const D: usize>(exp: &DropletExperiment, radius: f64, folder: &Path) 
         .sqrt();
     let c = droplet::centre(&sim);
     let profile = sim
-        .pos
+        .pos()
         .iter()
-        .zip(&sim.pressure)
+        .zip(sim.pressure())
         .map(|(r, &p)| ((r - c).norm(), p))
         .collect();
+    let no_samples = window.is_empty() || !p_inner.is_finite();
     StaticRun {
         radius_nominal: radius,
         radius: r_eq,
@@ -149,12 +165,84 @@ pub fn run<const D: usize>(exp: &DropletExperiment, radius: f64, folder: &Path) 
         p_inner_std,
         sigma: laplace_sigma(D, p_inner, r_eq),
         u_max_end: sim.u_max(),
-        surface_particles: sim.surface.iter().filter(|&&s| s).count(),
+        surface_particles: sim.surface().iter().filter(|&&s| s).count(),
         isolated_particles: free_surface::isolated(sim.pairs()),
         cost: Cost::of(&sim, clock.elapsed().as_secs_f64()),
         samples,
         profile,
         views: [first_view, droplet::particle_view(&sim)],
-        failure: failure.or_else(|| (!p_inner.is_finite()).then(|| "no pressure samples".into())),
+        failure: failure.or_else(|| no_samples.then(|| "no pressure samples".into())),
     }
+}
+
+/// The fit p_in = p_offset + σ/R (2D; 2σ/R in 3D) over the radii that ran.
+pub fn fit(exp: &DropletExperiment, runs: &[StaticRun]) -> Option<InverseRadiusFit> {
+    let ok: Vec<&StaticRun> = runs.iter().filter(|r| r.failure.is_none()).collect();
+    fit_inverse_radius(
+        exp.dimension,
+        &ok.iter().map(|r| r.radius).collect::<Vec<_>>(),
+        &ok.iter().map(|r| r.p_inner).collect::<Vec<_>>(),
+    )
+    .map(|(p_offset, sigma)| InverseRadiusFit { p_offset, sigma })
+}
+
+/// The checks: with a prescribed σ > 0 (CSF), the Laplace σ at each radius and from the fit;
+/// otherwise each σ measured, unreferenced, and each run's completion.
+pub fn checks(
+    exp: &DropletExperiment,
+    runs: &[StaticRun],
+    fit: Option<InverseRadiusFit>,
+) -> Vec<Check> {
+    let tol = exp.checks.sigma_relative;
+    let mut checks = Vec::new();
+    match exp.surface_tension.expected_sigma().filter(|&s| s > 0.0) {
+        Some(sigma) => {
+            for r in runs {
+                let mut c = Check::relative(
+                    format!("Laplace: sigma = dp*R at R = {}", r.radius_nominal),
+                    r.failure.is_none().then_some(r.sigma),
+                    sigma,
+                    tol,
+                );
+                if let Some(f) = &r.failure {
+                    c = c.with_note(format!("the run stopped: {f}"));
+                }
+                checks.push(c);
+            }
+            if runs.len() > 1 {
+                checks.push(Check::relative(
+                    "Laplace: sigma from the fit p_in = p_offset + sigma/R",
+                    fit.map(|f| f.sigma),
+                    sigma,
+                    tol,
+                ));
+            }
+        }
+        None => {
+            let why = match exp.surface_tension.expected_sigma() {
+                Some(_) => "no surface force: only the stability of the drop is judged",
+                None => "the model's sigma is not prescribed: it is what is measured",
+            };
+            for r in runs {
+                checks.push(match &r.failure {
+                    Some(f) => {
+                        Check::stopped(format!("static drop at R = {}", r.radius_nominal), f)
+                    }
+                    None => Check::unreferenced(
+                        format!("sigma = dp*R at R = {}", r.radius_nominal),
+                        Some(r.sigma),
+                        why,
+                    ),
+                });
+            }
+            if runs.len() > 1 {
+                checks.push(Check::unreferenced(
+                    "sigma from the fit p_in = p_offset + sigma/R",
+                    fit.map(|f| f.sigma),
+                    why,
+                ));
+            }
+        }
+    }
+    checks
 }

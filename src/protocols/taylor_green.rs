@@ -1,12 +1,14 @@
 //! The Taylor–Green vortex run to a set time, with the errors other SPH codes publish:
 //! max|u| against U e^{bt}, and the L1 velocity and pressure errors against the exact field.
 
+use super::RunContext;
 use crate::config::taylor_green::TaylorGreenExperiment;
-use crate::engine::isph::Simulation;
-use crate::protocols::droplet::Cost;
+use crate::engine::driver::{Adaptive, Flow};
+use crate::engine::isph::{Simulation, StepReport};
+use crate::results::{Check, Cost};
 use crate::scenes::taylor_green;
 use rheo_analysis::fit::exponential_rate;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -14,7 +16,7 @@ use std::time::Instant;
 pub type Sample = (f64, f64, f64);
 
 /// Everything one Taylor–Green run produced.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TaylorGreenRun {
     /// None on success, else the diagnostic that stopped the run.
     pub failure: Option<String>,
@@ -39,8 +41,32 @@ pub struct TaylorGreenRun {
     /// The cost.
     pub cost: Cost,
     /// (t, max|u|, E_k) every step.
-    #[serde(skip)]
     pub history: Vec<Sample>,
+}
+
+impl TaylorGreenRun {
+    /// The record of a vortex that never finished (its run was interrupted).
+    pub fn not_run() -> Self {
+        Self {
+            failure: Some(crate::engine::driver::INTERRUPTED.into()),
+            t_end: 0.0,
+            u_max: f64::NAN,
+            u_exact: f64::NAN,
+            u_max_error: f64::NAN,
+            l1_velocity: f64::NAN,
+            l1_pressure: f64::NAN,
+            energy_rate: f64::NAN,
+            energy_rate_exact: f64::NAN,
+            max_step_displacement_over_h: 0.0,
+            cost: Cost::default(),
+            history: Vec::new(),
+        }
+    }
+
+    /// The energy-rate error, rate / exact − 1.
+    pub fn energy_rate_error(&self) -> f64 {
+        self.energy_rate / self.energy_rate_exact - 1.0
+    }
 }
 
 /// The exact field at `r` and time `t` for U = 1, L = 1, ρ = 1: (u, v, p).
@@ -55,20 +81,21 @@ pub fn exact(r: [f64; 2], nu: f64, t: f64) -> (f64, f64, f64) {
 
 /// L1 errors (velocity, pressure) of the simulation against the exact field at its time.
 pub fn l1_errors(sim: &Simulation<2>, nu: f64) -> (f64, f64) {
-    let mean_p = sim.pressure.iter().sum::<f64>() / sim.len().max(1) as f64;
-    let (mut du, mut u, mut dp, mut p) = (0.0, 0.0, 0.0, 0.0);
-    for ((r, v), &pi) in sim.pos.iter().zip(&sim.vel).zip(&sim.pressure) {
-        let (ue, ve, pe) = exact([r[0], r[1]], nu, sim.t);
+    let p = sim.pressure();
+    let mean_p = p.iter().sum::<f64>() / sim.len().max(1) as f64;
+    let (mut du, mut u, mut dp, mut pe_sum) = (0.0, 0.0, 0.0, 0.0);
+    for ((r, v), &pi) in sim.pos().iter().zip(sim.vel()).zip(p) {
+        let (ue, ve, pe) = exact([r[0], r[1]], nu, sim.t());
         du += (v[0] - ue).hypot(v[1] - ve);
         u += ue.hypot(ve);
         dp += (pi - mean_p - pe).abs();
-        p += pe.abs();
+        pe_sum += pe.abs();
     }
-    (du / u, dp / p)
+    (du / u, dp / pe_sum)
 }
 
 /// Run the vortex of `exp`; a run that breaks down returns its diagnostic and what it reached.
-pub fn run(exp: &TaylorGreenExperiment) -> TaylorGreenRun {
+pub fn run(exp: &TaylorGreenExperiment, ctx: &RunContext<'_>) -> TaylorGreenRun {
     let nu = 1.0 / exp.reynolds;
     let mut sim = taylor_green::simulation(
         exp.particles,
@@ -76,24 +103,30 @@ pub fn run(exp: &TaylorGreenExperiment) -> TaylorGreenRun {
         exp.kernel.h_over_dx,
         exp.solver.clone(),
     );
-    let h = sim.kernel.h;
+    let h = sim.kernel().h;
     let clock = Instant::now();
     let mut history = vec![(0.0, sim.u_max(), sim.kinetic_energy())];
-    let mut failure = None;
     let mut max_disp = 0.0f64;
-    while sim.t < exp.t_end * (1.0 - 1e-12) {
-        let limit = exp.solver.dt.unwrap_or_else(|| sim.limits(1.0).min());
-        match sim.step(limit.min(exp.t_end - sim.t)) {
-            Ok(r) => max_disp = max_disp.max(r.max_displacement / h),
-            Err(e) => {
-                failure = Some(e.to_string());
-                break;
-            }
-        }
-        history.push((sim.t, sim.u_max(), sim.kinetic_energy()));
-    }
+    let mut observe = |sim: &Simulation<2>, r: &StepReport| {
+        max_disp = max_disp.max(r.max_displacement / h);
+        history.push((sim.t(), r.u_max, sim.kinetic_energy()));
+        ctx.report("vortex", sim.t(), exp.t_end, "decaying");
+        Flow::Continue
+    };
+    let mut rule = Adaptive {
+        t_end: exp.t_end,
+        u_floor: 1.0,
+        cap: f64::INFINITY,
+    };
+    let failure = super::drive_run(
+        &mut sim,
+        &mut rule,
+        &mut [&mut observe],
+        "taylor_green",
+        ctx,
+    );
     let cost = Cost::of(&sim, clock.elapsed().as_secs_f64());
-    let u_exact = (taylor_green::decay_rate(nu, 1.0) * sim.t).exp();
+    let u_exact = (taylor_green::decay_rate(nu, 1.0) * sim.t()).exp();
     let (l1_velocity, l1_pressure) = if failure.is_none() {
         l1_errors(&sim, nu)
     } else {
@@ -101,7 +134,7 @@ pub fn run(exp: &TaylorGreenExperiment) -> TaylorGreenRun {
     };
     let (t, e): (Vec<f64>, Vec<f64>) = history.iter().map(|s| (s.0, s.2)).unzip();
     TaylorGreenRun {
-        t_end: sim.t,
+        t_end: sim.t(),
         u_max: sim.u_max(),
         u_exact,
         u_max_error: sim.u_max() / u_exact - 1.0,
@@ -114,4 +147,21 @@ pub fn run(exp: &TaylorGreenExperiment) -> TaylorGreenRun {
         cost,
         history,
     }
+}
+
+/// The self-check: max|u| at the end against U e^{bt}.
+pub fn checks(exp: &TaylorGreenExperiment, r: &TaylorGreenRun) -> Vec<Check> {
+    let c = Check::relative(
+        format!(
+            "Taylor-Green: max|u| against U exp(-8 pi^2 t/Re) at t = {}",
+            exp.t_end
+        ),
+        r.failure.is_none().then_some(r.u_max),
+        r.u_exact,
+        exp.checks.u_max_relative,
+    );
+    vec![match &r.failure {
+        Some(f) => c.with_note(format!("the run stopped: {f}")),
+        None => c,
+    }]
 }

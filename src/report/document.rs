@@ -1,6 +1,9 @@
 //! The report as a list of blocks, rendered alike to Markdown and HTML.
 
-use super::{config_lines, number, verdict, Entry, MAX_ROWS};
+use super::{config_lines, number, Entry, MAX_ROWS};
+use crate::provenance::Provenance;
+use crate::results::summary::Details;
+use crate::results::{Check, Verdict};
 
 /// One piece of the document.
 #[derive(Clone, Debug)]
@@ -47,61 +50,68 @@ fn pct(x: Option<f64>) -> String {
     x.map_or("—".into(), |e| format!("{:+.3}%", 100.0 * e))
 }
 
+/// How a verdict colours its row: passing and expected outcomes green, failures red, rows
+/// without a reference uncoloured.
+fn mark(v: Verdict) -> Option<bool> {
+    match v {
+        Verdict::Pass | Verdict::ExpectedMet => Some(true),
+        Verdict::Fail | Verdict::ExpectedNotMet => Some(false),
+        Verdict::NoReference | Verdict::Answer => None,
+    }
+}
+
+fn check_rows(checks: &[Check]) -> Block {
+    let rows = checks
+        .iter()
+        .map(|c| {
+            vec![
+                c.check.clone(),
+                opt(c.measured),
+                opt(c.reference),
+                pct(c.error),
+                c.tolerance
+                    .map_or("—".into(), |t| format!("±{}%", number(100.0 * t))),
+                c.verdict.word().into(),
+                c.note.clone().unwrap_or_default(),
+            ]
+        })
+        .collect();
+    table(
+        &[
+            "check",
+            "measured",
+            "reference",
+            "error",
+            "tolerance",
+            "result",
+            "note",
+        ],
+        rows,
+        checks.iter().map(|c| mark(c.verdict)).collect(),
+    )
+}
+
 fn entry_blocks(e: &Entry, out: &mut Vec<Block>) {
     let s = &e.summary;
     out.push(Block::Heading(3, format!("{} ({})", e.name(), e.kind())));
     out.push(Block::Text(format!(
         "Results folder: {}/ — experiment file: {} — produced by rheo {}.",
         e.folder,
-        s["experiment_file"].as_str().unwrap_or("unknown"),
-        s["rheo_version"].as_str().unwrap_or("unknown")
+        s.experiment_file,
+        s.provenance.describe()
     )));
-    out.push(Block::Config(config_lines(&s["config"])));
-    if let Some(f) = s["finding"].as_str() {
+    out.push(Block::Config(config_lines(&s.config)));
+    if let Some(f) = &s.finding {
         out.push(Block::Text(format!("Finding: {f}")));
     }
-    let checks = e.checks();
-    if checks.is_empty() {
+    if e.checks().is_empty() {
         out.push(Block::Text(
             "No check against theory applies to this experiment (no analytic reference for its settings)."
                 .into(),
         ));
     } else {
         out.push(Block::Heading(4, "Checks".into()));
-        let marks = checks.iter().map(|c| Some(c.pass)).collect();
-        let rows = checks
-            .iter()
-            .map(|c| {
-                let [m, r, err, tol] = c.values;
-                let has_error = err.is_some() || tol.is_some_and(|t| t > 0.0);
-                vec![
-                    c.check.clone(),
-                    opt(m),
-                    opt(r),
-                    if has_error { pct(err) } else { "—".into() },
-                    if has_error {
-                        tol.map_or("—".into(), |t| format!("±{}%", number(100.0 * t)))
-                    } else {
-                        "—".into()
-                    },
-                    verdict(c.pass).into(),
-                    c.note.clone(),
-                ]
-            })
-            .collect();
-        out.push(table(
-            &[
-                "check",
-                "measured",
-                "reference",
-                "error",
-                "tolerance",
-                "result",
-                "note",
-            ],
-            rows,
-            marks,
-        ));
+        out.push(check_rows(e.checks()));
     }
     for t in &e.tables {
         out.push(Block::Heading(4, format!("Table {}", t.file)));
@@ -154,19 +164,23 @@ fn convergence_blocks(entries: &[&Entry], out: &mut Vec<Block>) {
     ));
     let mut rows = Vec::new();
     for e in entries {
-        let metric = e.summary["config"]["metric"].as_str().unwrap_or("default");
-        let case = e.summary["config"]["case"].as_str().unwrap_or("?");
-        for o in e.summary["orders"].as_array().into_iter().flatten() {
-            let (label, fit) = (&o[0], &o[1]);
-            let f = |k: &str| fit[k].as_f64();
+        let Details::Convergence {
+            case,
+            metric,
+            orders,
+        } = &e.summary.details
+        else {
+            continue;
+        };
+        for o in orders {
             rows.push(vec![
                 e.name().to_string(),
                 format!("{case} ({metric})"),
-                label.as_str().unwrap_or("?").to_string(),
-                opt(f("order")),
-                opt(f("ci95")),
-                opt(f("r_squared")),
-                opt(f("points")),
+                o.series.clone(),
+                opt(o.order),
+                opt(o.ci95),
+                opt(o.r_squared),
+                o.points.to_string(),
             ]);
         }
     }
@@ -189,27 +203,24 @@ fn stability_blocks(entries: &[&Entry], out: &mut Vec<Block>) {
     let mut rows = Vec::new();
     let mut marks = Vec::new();
     for e in entries {
-        for c in e.summary["cases"].as_array().into_iter().flatten() {
-            let stable = c["stable"].as_bool().unwrap_or(false);
-            marks.push(Some(stable || c["diagnostic"].is_string()));
-            let f = |k: &str| c[k].as_f64();
+        let Details::Stability { cases } = &e.summary.details else {
+            continue;
+        };
+        for (c, check) in cases.iter().zip(e.checks()) {
+            marks.push(mark(check.verdict));
             rows.push(vec![
-                c["name"].as_str().unwrap_or("?").to_string(),
-                if stable {
+                c.name.clone(),
+                if c.stable {
                     "ran stably"
                 } else {
                     "stopped with diagnostic"
                 }
                 .into(),
-                opt(f("steps")),
-                opt(f("t_end")),
-                opt(f("max_step_displacement_over_h")),
-                format!(
-                    "{} ({})",
-                    opt(f("dt_over_smallest_limit")),
-                    c["binding_limit"].as_str().unwrap_or("?")
-                ),
-                c["diagnostic"].as_str().unwrap_or("").to_string(),
+                c.steps.to_string(),
+                number(c.t_end),
+                number(c.max_step_displacement_over_h),
+                format!("{} ({})", opt(c.dt_over_smallest_limit), c.binding_limit),
+                c.diagnostic.clone().unwrap_or_default(),
             ]);
         }
     }
@@ -228,37 +239,90 @@ fn stability_blocks(entries: &[&Entry], out: &mut Vec<Block>) {
     ));
 }
 
+/// The provenance lines of the report: the build that wrote it, and every results folder
+/// whose build differs or was not clean.
+fn provenance_blocks(entries: &[Entry], out: &mut Vec<Block>) {
+    let me = Provenance::build();
+    out.push(Block::Text(format!(
+        "Generated by rheo {} from {} results folders under this directory. Each experiment below names its file and the build that produced it.",
+        me.describe(),
+        entries.len()
+    )));
+    let mut builds: Vec<&Provenance> = entries.iter().map(|e| &e.summary.provenance).collect();
+    builds.sort_by(|a, b| a.commit.cmp(&b.commit));
+    builds.dedup();
+    let unclean: Vec<&Entry> = entries
+        .iter()
+        .filter(|e| !e.summary.provenance.is_clean())
+        .collect();
+    if builds.len() == 1 && unclean.is_empty() {
+        out.push(Block::Text(format!(
+            "Every result was produced by the clean build {}: rerunning the bundled files with that commit reproduces it (`rheo validate`).",
+            builds[0].describe()
+        )));
+    } else {
+        let list = |v: Vec<String>| v.join("; ");
+        out.push(Block::Text(format!(
+            "PROVENANCE WARNING: the results come from {} build(s) ({}){}.",
+            builds.len(),
+            list(builds.iter().map(|b| b.describe()).collect()),
+            if unclean.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; not from a clean commit: {}",
+                    list(unclean.iter().map(|e| e.folder.clone()).collect())
+                )
+            }
+        )));
+    }
+}
+
 /// The whole report.
 pub fn build(entries: &[Entry]) -> Vec<Block> {
-    let mut out = vec![
-        Block::Heading(1, "rheo validation report".into()),
-        Block::Text(format!(
-            "Generated by rheo {} from {} results folders under this directory. Each experiment below names the file and the rheo version that produced it; rerun those files to reproduce it.",
-            crate::provenance::describe(),
-            entries.len()
-        )),
-        Block::Heading(2, "Checks against theory".into()),
-    ];
+    let mut out = vec![Block::Heading(1, "rheo validation report".into())];
+    provenance_blocks(entries, &mut out);
+    out.push(Block::Heading(2, "Checks against theory".into()));
+    out.push(Block::Text(
+        "PASS: within the stated tolerance of an exact reference. FAIL: outside it, or the run stopped (the note says what and by how much). Expected outcome met / NOT met: the file declares what the result should show (a series that should not converge, a case that should stop). No reference: measured values with no analytic reference for the setting. Answer: a result that is a finding, not a tolerance (a tuning target outside the map)."
+            .into(),
+    ));
     let mut rows = Vec::new();
     let mut marks = Vec::new();
     for e in entries {
         let c = e.checks();
-        let failed = c.iter().filter(|c| !c.pass).count();
-        marks.push((!c.is_empty()).then_some(failed == 0));
+        let count = |f: &dyn Fn(Verdict) -> bool| c.iter().filter(|c| f(c.verdict)).count();
+        let v = e.summary.verdict;
+        marks.push(mark(v));
+        let not_ok: Vec<String> = c
+            .iter()
+            .filter(|c| !c.verdict.is_ok())
+            .map(|c| format!("{}: {}", c.check, c.note.clone().unwrap_or_default()))
+            .collect();
         rows.push(vec![
             e.name().to_string(),
             e.kind().to_string(),
             c.len().to_string(),
-            failed.to_string(),
-            if c.is_empty() {
-                "no reference".into()
-            } else {
-                verdict(failed == 0).to_string()
-            },
+            count(&|v| v == Verdict::Pass).to_string(),
+            count(&|v| !v.is_ok()).to_string(),
+            count(&|v| v == Verdict::ExpectedMet).to_string(),
+            count(&|v| v == Verdict::NoReference || v == Verdict::Answer).to_string(),
+            v.word().to_string(),
+            not_ok.join("; "),
         ]);
     }
     out.push(table(
-        &["experiment", "protocol", "checks", "failed", "verdict"],
+        &[
+            "experiment",
+            "protocol",
+            "checks",
+            "pass",
+            "fail",
+            "expected met",
+            "no reference / answer",
+            "verdict",
+            "what failed",
+        ],
         rows,
         marks,
     ));
@@ -291,18 +355,17 @@ pub fn build(entries: &[Entry]) -> Vec<Block> {
     let rows = entries
         .iter()
         .map(|e| {
-            let c = &e.summary["cost"];
-            let f = |k: &str| opt(c[k].as_f64());
+            let c = &e.summary.cost;
             vec![
                 e.name().to_string(),
                 e.kind().to_string(),
-                f("runs"),
-                f("failed"),
-                f("particles"),
-                f("steps"),
-                f("particle_steps"),
-                f("wall_s"),
-                f("us_per_particle_step"),
+                c.runs.to_string(),
+                c.failed.to_string(),
+                c.particles.to_string(),
+                c.steps.to_string(),
+                number(c.particle_steps),
+                number(c.wall_s),
+                number(c.us_per_particle_step),
             ]
         })
         .collect();

@@ -1,15 +1,16 @@
 //! `rheo report`: gather every results folder under a path into one document, as Markdown
 //! (`index.md`) and as self-contained HTML (`index.html`: SVG plots inline, no network needed).
 //!
-//! The report reads only what the protocols wrote: each folder's `summary.json` (kind, config,
-//! checks, cost; see `output::summary`), its top-level CSV tables and its SVG plots. It knows
-//! the protocols only to order them and to pull the convergence orders and stability cases
-//! into their own sections.
+//! The report reads only what the protocols wrote: each folder's typed `summary.json`
+//! (`results::Summary`: provenance, config, checks with verdicts, cost, details), its
+//! top-level CSV tables and its SVG plots. It knows the protocols only to order them and to
+//! pull the convergence orders and stability cases into their own sections.
 
 pub mod document;
 pub mod html;
 pub mod markdown;
 
+use crate::results::{Check, Summary};
 use anyhow::{Context, Result};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -48,65 +49,32 @@ pub struct Entry {
     /// Folder relative to the report root (with `/` separators).
     pub folder: String,
     /// Its `summary.json`.
-    pub summary: Value,
+    pub summary: Summary,
     /// Its tables.
     pub tables: Vec<Table>,
     /// Its plots.
     pub plots: Vec<Plot>,
 }
 
-/// A check as the report shows it.
-#[derive(Clone, Debug)]
-pub struct CheckRow {
-    /// What is checked.
-    pub check: String,
-    /// Measured, reference, error, tolerance.
-    pub values: [Option<f64>; 4],
-    /// Passed.
-    pub pass: bool,
-    /// Diagnostic or definition.
-    pub note: String,
-}
-
 impl Entry {
-    /// The protocol that wrote it (`saos`, `static_droplet`, …; `unknown` for old folders).
+    /// The protocol that wrote it (`saos`, `static_droplet`, …).
     pub fn kind(&self) -> &str {
-        self.summary["kind"].as_str().unwrap_or("unknown")
+        self.summary.kind()
     }
 
-    /// The experiment's name, else the folder.
+    /// The experiment's name.
     pub fn name(&self) -> &str {
-        self.summary["config"]["name"]
-            .as_str()
-            .unwrap_or(&self.folder)
+        &self.summary.name
     }
 
     /// Its checks.
-    pub fn checks(&self) -> Vec<CheckRow> {
-        let num = |v: &Value| v.as_f64();
-        self.summary["checks"]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .map(|c| CheckRow {
-                        check: c["check"].as_str().unwrap_or("?").to_string(),
-                        values: [
-                            num(&c["measured"]),
-                            num(&c["reference"]),
-                            num(&c["error"]),
-                            num(&c["tolerance"]),
-                        ],
-                        pass: c["pass"].as_bool().unwrap_or(false),
-                        note: c["note"].as_str().unwrap_or("").to_string(),
-                    })
-                    .collect()
-            })
-            .unwrap_or_default()
+    pub fn checks(&self) -> &[Check] {
+        &self.summary.checks
     }
 }
 
 /// Order in which protocols appear.
-pub const KIND_ORDER: [&str; 8] = [
+pub const KIND_ORDER: [&str; 9] = [
     "saos",
     "static_droplet",
     "oscillating_droplet",
@@ -115,6 +83,7 @@ pub const KIND_ORDER: [&str; 8] = [
     "tune",
     "convergence",
     "stability",
+    "bench",
 ];
 
 fn kind_rank(kind: &str) -> usize {
@@ -152,10 +121,7 @@ fn sorted_files(dir: &Path, ext: &str) -> Result<Vec<PathBuf>> {
 }
 
 fn load_entry(root: &Path, dir: &Path) -> Result<Entry> {
-    let f = dir.join("summary.json");
-    let text = std::fs::read_to_string(&f).with_context(|| format!("reading {}", f.display()))?;
-    let summary: Value =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", f.display()))?;
+    let summary = crate::output::summary::read(dir)?;
     let name = |p: &Path| {
         p.file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -226,7 +192,7 @@ pub struct Written {
     pub html: PathBuf,
     /// Results folders included.
     pub entries: usize,
-    /// Checks failed, over all folders.
+    /// Checks whose result is not what its file says it should be, over all folders.
     pub failed_checks: usize,
 }
 
@@ -237,8 +203,8 @@ pub fn write(root: &Path) -> Result<Written> {
     let html = html::render(&entries);
     let markdown = root.join("index.md");
     let page = root.join("index.html");
-    std::fs::write(&markdown, md).with_context(|| format!("writing {}", markdown.display()))?;
-    std::fs::write(&page, html).with_context(|| format!("writing {}", page.display()))?;
+    crate::output::write_file(&markdown, md.as_bytes())?;
+    crate::output::write_file(&page, html.as_bytes())?;
     Ok(Written {
         markdown,
         html: page,
@@ -246,7 +212,7 @@ pub fn write(root: &Path) -> Result<Written> {
         failed_checks: entries
             .iter()
             .flat_map(|e| e.checks())
-            .filter(|c| !c.pass)
+            .filter(|c| !c.verdict.is_ok())
             .count(),
     })
 }
@@ -298,15 +264,6 @@ pub fn config_lines(config: &Value) -> Vec<(String, String)> {
     let mut out = Vec::new();
     walk("", config, &mut out);
     out
-}
-
-/// A check's verdict word.
-pub fn verdict(pass: bool) -> &'static str {
-    if pass {
-        "PASS"
-    } else {
-        "FAIL"
-    }
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Taylor–Green vortex in the unit periodic square (physics.md, "Taylor–Green vortex").
 
 use crate::engine::domain::{PeriodicBox, Vect};
-use crate::engine::isph::{Fluid, Simulation};
+use crate::engine::isph::{Fluid, Simulation, SimulationBuilder};
 use crate::engine::settings::SolverSettings;
 use crate::scenes::lattice::lattice;
 use std::f64::consts::PI;
@@ -29,9 +29,11 @@ pub fn simulation(n: usize, re: f64, h_over_dx: f64, settings: SolverSettings) -
         density: 1.0,
         viscosity: 1.0 / re,
     };
-    let mut sim = Simulation::new(domain, pos, l0, h_over_dx * l0, fluid, settings, vec![]);
-    // The flow only decays: ten times its initial peak speed is a runaway.
-    sim.speed_limit = 10.0;
-    sim.vel = sim.pos.iter().map(|r| velocity(r, 1.0, 1.0)).collect();
-    sim
+    let vel = pos.iter().map(|r| velocity(r, 1.0, 1.0)).collect();
+    SimulationBuilder::new(domain, pos, l0, h_over_dx * l0, fluid)
+        .settings(settings)
+        .velocities(vel)
+        // The flow only decays: ten times its initial peak speed is a runaway.
+        .speed_limit(10.0)
+        .build()
 }

@@ -64,3 +64,73 @@ pub fn gain(a: &[f64], b: &[f64]) -> f64 {
     let den: f64 = b.iter().map(|y| y * y).sum();
     num / den
 }
+
+/// Parse and validate an experiment given as JSON text, as the files are (paths relative to
+/// the current directory).
+pub fn experiment(
+    protocol: rheo::experiment::Protocol,
+    text: &str,
+) -> rheo::experiment::Experiment {
+    let v: serde_json::Value = serde_json::from_str(text).expect("test JSON");
+    protocol
+        .parse(&v, "<test>", std::path::Path::new("."))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A droplet experiment from JSON text (static or oscillating by whether it has an
+/// `oscillation` block).
+pub fn droplet(text: &str) -> rheo::config::droplet::DropletExperiment {
+    use rheo::experiment::{Experiment, Protocol};
+    let p = if text.contains("\"oscillation\"") {
+        Protocol::OscillatingDroplet
+    } else {
+        Protocol::StaticDroplet
+    };
+    match experiment(p, text) {
+        Experiment::StaticDroplet(e) | Experiment::OscillatingDroplet(e) => e,
+        _ => unreachable!(),
+    }
+}
+
+/// Run `rheo ARGS` (the binary under test) from `dir` (or here).
+pub fn rheo_in(dir: Option<&std::path::Path>, args: &[&str]) -> std::process::Output {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_rheo"));
+    c.args(args);
+    if let Some(d) = dir {
+        c.current_dir(d);
+    }
+    c.output().expect("rheo runs")
+}
+
+/// Run `rheo ARGS`.
+pub fn rheo(args: &[&str]) -> std::process::Output {
+    rheo_in(None, args)
+}
+
+/// The typed summary of a results folder.
+pub fn summary(dir: &std::path::Path) -> rheo::results::Summary {
+    rheo::output::summary::read(dir).unwrap_or_else(|e| panic!("{e:#}"))
+}
+
+/// Absolute path of a bundled experiment file.
+pub fn bundled(name: &str) -> String {
+    format!("{}/experiments/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `rheo COMMAND FILE --quiet --out OUT [extra]`.
+pub fn run(
+    command: &str,
+    file: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::Output {
+    let mut args = vec![
+        command,
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    rheo(&args)
+}

@@ -10,7 +10,7 @@
 //! taken to the fluid's edge half a spacing beyond the surface particles' centres.
 
 use crate::engine::domain::Vect;
-use crate::physics::{ForceContext, ForceModel};
+use crate::engine::force::{ForceContext, ForceModel};
 use nalgebra::{DMatrix, SMatrix};
 use rayon::prelude::*;
 

@@ -12,7 +12,7 @@
 //! by the droplet protocols.
 
 use crate::engine::domain::Vect;
-use crate::physics::{ForceContext, ForceModel};
+use crate::engine::force::{ForceContext, ForceModel};
 use rayon::prelude::*;
 
 /// PISMF surface term with coefficient γ.

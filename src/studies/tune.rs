@@ -1,23 +1,21 @@
-//! `rheo tune`: find PIF parameters that give a target (μ_eff, σ). The assembled map is
+//! Tuning: find PIF parameters that give a target (μ_eff, σ). The assembled map is
 //! interpolated (bilinear per cell, in log parameter where the axis is positive) for the best
 //! guess; each real run then measures how far the interpolant is off there, and the next guess
 //! searches the interpolant corrected by that ratio. The last run is the confirmation: the
 //! map's SAOS and droplet protocols at the parameters found. A target outside the range the
-//! map covers is reported as such, never extrapolated.
+//! map covers is an answer ("outside the map"), never extrapolated.
 
-use super::map::{point_values, read_points, run_point, MapRecord, PointRecord};
+use super::map::{point_values, run_point, MapRecord, PointRecord};
 use crate::config::map::{experiment_at, measurements, Param, Point};
-use crate::config::study::CaseKind;
-use crate::config::tune::{load_tune, PifTune};
-use crate::output::summary::{self, Check, CostTotals};
-use anyhow::{bail, Context, Result};
-use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
-use serde::Serialize;
-use serde_json::json;
-use std::path::{Path, PathBuf};
+use crate::config::tune::PifTune;
+use crate::experiment::Protocol;
+use crate::protocols::RunContext;
+use crate::results::{Check, Cost, Verdict};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// One guess or run of the search.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Step {
     /// `interpolated` (from the map) or `run k` (a real run); the last run is the confirmation.
     pub kind: String,
@@ -29,10 +27,8 @@ pub struct Step {
     pub sigma: Option<f64>,
     /// Failure diagnostic of a run.
     pub diagnostic: Option<String>,
-    /// Wall time (s), runs only.
-    pub wall_s: f64,
-    /// Particles of the largest run and steps of all runs at this step.
-    pub particles_steps: (usize, usize),
+    /// What the run cost (none for an interpolated guess).
+    pub cost: Cost,
 }
 
 /// The map's two fields on its grid, for interpolation.
@@ -44,10 +40,10 @@ struct Surface {
 }
 
 impl Surface {
-    fn new(record: &MapRecord, recs: &[PointRecord]) -> Result<Self> {
+    fn new(record: &MapRecord, recs: &[PointRecord]) -> anyhow::Result<Self> {
         let g = &record.map.grid;
         if g.len() != 2 {
-            bail!(
+            anyhow::bail!(
                 "rheo tune searches two-parameter maps; this map has {} axes",
                 g.len()
             );
@@ -163,18 +159,18 @@ impl Surface {
     }
 }
 
-/// The outcome of `rheo tune`.
-pub struct TuneOutcome {
-    /// The tuning file.
-    pub tune: PifTune,
+/// What a tuning produced.
+pub struct Tuned {
     /// Axis names.
     pub axes: [Param; 2],
     /// The guesses and runs.
     pub steps: Vec<Step>,
     /// Why no run was made (a target outside the mapped range), if so.
     pub outside: Option<String>,
-    /// Output folder.
-    pub dir: PathBuf,
+    /// The checks: both properties of the confirmation run against the target.
+    pub checks: Vec<Check>,
+    /// The sentence the search comes to.
+    pub finding: String,
 }
 
 fn within(s: &Step, t: &PifTune) -> bool {
@@ -185,22 +181,29 @@ fn within(s: &Step, t: &PifTune) -> bool {
             .is_some_and(|x| (x / t.target.sigma - 1.0).abs() <= t.tolerance)
 }
 
-/// Run the tuning file at `path`.
-pub fn run(path: &Path, out: Option<&Path>) -> Result<TuneOutcome> {
-    let tune = load_tune(path)?;
-    let (record, recs) = read_points(Path::new(&tune.map))?;
+/// Whether the search's last step reached the target within the tolerance.
+pub fn reached(t: &PifTune, steps: &[Step]) -> bool {
+    steps.last().is_some_and(|s| within(s, t))
+}
+
+/// Search the assembled map `record`/`recs` for `tune`'s target and confirm it by real runs
+/// (their experiments resolve against the map's folder `record.base`).
+pub fn run(
+    tune: &PifTune,
+    record: &MapRecord,
+    recs: &[PointRecord],
+    ctx: &RunContext<'_>,
+) -> anyhow::Result<Tuned> {
     let ms = measurements(&record.map.measure);
-    let has = |k: CaseKind| ms.iter().any(|m| m.0 == k);
-    if !has(CaseKind::Saos) || !(has(CaseKind::StaticDroplet) || has(CaseKind::OscillatingDroplet))
+    let has = |k: Protocol| ms.iter().any(|m| m.0 == k);
+    if !has(Protocol::Saos) || !(has(Protocol::StaticDroplet) || has(Protocol::OscillatingDroplet))
     {
-        bail!(
+        anyhow::bail!(
             "{}: the map must measure saos and a droplet for rheo tune to confirm both μ_eff and σ",
             tune.map
         );
     }
-    let surface = Surface::new(&record, &recs)?;
-    let dir = super::results_folder(&tune.name, &tune.output, out);
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let surface = Surface::new(record, recs)?;
     let axes = [surface.axes[0].0, surface.axes[1].0];
     let target = (tune.target.mu_eff, tune.target.sigma);
     let mut steps = Vec::new();
@@ -222,10 +225,9 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<TuneOutcome> {
             mu_eff: Some(mu),
             sigma: Some(sg),
             diagnostic: None,
-            wall_s: 0.0,
-            particles_steps: (0, 0),
+            cost: Cost::default(),
         });
-        let pool = super::pool(tune.threads)?;
+        let base = Path::new(&record.base);
         let mut guess = (p, mu, sg);
         for k in 0..tune.refine_runs {
             let point = Point {
@@ -234,28 +236,23 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<TuneOutcome> {
             };
             let exps = ms
                 .iter()
-                .map(|(kind, m)| experiment_at(&record.map, *kind, m, &point))
+                .map(|(kind, m)| experiment_at(&record.map, base, *kind, m, &point))
                 .collect::<Result<Vec<_>, _>>()?;
-            let rec = pool.install(|| run_point(&record.map, &point, &exps, &dir));
+            let rec = run_point(&record.map, &point, &exps, ctx);
             let (m, _, s) = point_values(&rec.rows);
-            let failure = rec
-                .rows
-                .iter()
-                .find(|r| r.status != "ok")
-                .map(|r| r.diagnostic.clone());
             let step = Step {
                 kind: format!("run {}", k + 1),
                 params: guess.0,
                 mu_eff: m,
                 sigma: s,
-                diagnostic: failure,
-                wall_s: rec.rows.iter().map(|r| r.wall_s).sum(),
-                particles_steps: (
-                    rec.rows.iter().map(|r| r.particles).max().unwrap_or(0),
-                    rec.rows.iter().map(|r| r.steps).sum(),
-                ),
+                diagnostic: rec
+                    .rows
+                    .iter()
+                    .find(|r| r.status != "ok")
+                    .map(|r| r.diagnostic.clone()),
+                cost: Cost::sum(rec.rows.iter().map(|r| r.cost)),
             };
-            let done = within(&step, &tune);
+            let done = within(&step, tune);
             steps.push(step);
             eprintln!("tune: run {} at {:?}", k + 1, guess.0);
             if done || k + 1 == tune.refine_runs {
@@ -270,145 +267,50 @@ pub fn run(path: &Path, out: Option<&Path>) -> Result<TuneOutcome> {
             }
         }
     }
-    let o = TuneOutcome {
-        tune,
+    let t = &tune.target;
+    let last = steps.iter().rev().find(|s| s.kind.starts_with("run"));
+    let checks = match &outside {
+        Some(why) => vec![Check::judged(
+            "tune: the target against the mapped range",
+            None,
+            Verdict::Answer,
+            format!("outside the map: {why}"),
+        )],
+        None => vec![
+            Check::relative(
+                "tune: confirmed mu_eff against the target",
+                last.and_then(|s| s.mu_eff),
+                t.mu_eff,
+                tune.tolerance,
+            ),
+            Check::relative(
+                "tune: confirmed sigma against the target",
+                last.and_then(|s| s.sigma),
+                t.sigma,
+                tune.tolerance,
+            ),
+        ],
+    };
+    let finding = match (&outside, last) {
+        (Some(w), _) => format!("Outside the map: {w}"),
+        (None, Some(s)) => format!(
+            "{} = {:.4e}, {} = {:.4e} gave mu_eff {} and sigma {} against the target ({}, {})",
+            axes[0].column(),
+            s.params[0],
+            axes[1].column(),
+            s.params[1],
+            s.mu_eff.map_or("failed".into(), |m| format!("{m:.4e}")),
+            s.sigma.map_or("failed".into(), |m| format!("{m:.4e}")),
+            t.mu_eff,
+            t.sigma
+        ),
+        (None, None) => "no run was made".into(),
+    };
+    Ok(Tuned {
         axes,
         steps,
         outside,
-        dir,
-    };
-    write(&o, path)?;
-    Ok(o)
-}
-
-fn write(o: &TuneOutcome, path: &Path) -> Result<()> {
-    let t = &o.tune.target;
-    let rows: Vec<Row> = o
-        .steps
-        .iter()
-        .map(|s| {
-            let f = |x: Option<f64>| Value::F64(x.unwrap_or(f64::NAN));
-            vec![
-                ("step".to_string(), s.kind.clone().into()),
-                (o.axes[0].column().to_string(), s.params[0].into()),
-                (o.axes[1].column().to_string(), s.params[1].into()),
-                ("mu_eff".to_string(), f(s.mu_eff)),
-                ("mu_eff_target".to_string(), t.mu_eff.into()),
-                (
-                    "mu_eff_error".to_string(),
-                    f(s.mu_eff.map(|m| m / t.mu_eff - 1.0)),
-                ),
-                ("sigma".to_string(), f(s.sigma)),
-                ("sigma_target".to_string(), t.sigma.into()),
-                (
-                    "sigma_error".to_string(),
-                    f(s.sigma.map(|x| x / t.sigma - 1.0)),
-                ),
-                ("wall_s".to_string(), s.wall_s.into()),
-                (
-                    "diagnostic".to_string(),
-                    s.diagnostic.clone().unwrap_or_default().into(),
-                ),
-            ]
-        })
-        .collect();
-    if !rows.is_empty() {
-        write_csv_and_parquet(&rows, &o.dir.join("tune"))?;
-    }
-    let last = o.steps.iter().rev().find(|s| s.kind.starts_with("run"));
-    let mut checks = vec![
-        Check::relative(
-            "tune: confirmed mu_eff against the target",
-            last.and_then(|s| s.mu_eff),
-            t.mu_eff,
-            o.tune.tolerance,
-        ),
-        Check::relative(
-            "tune: confirmed sigma against the target",
-            last.and_then(|s| s.sigma),
-            t.sigma,
-            o.tune.tolerance,
-        ),
-    ];
-    if let Some(why) = &o.outside {
-        checks = checks
-            .into_iter()
-            .map(|c| c.with_note(why.clone()))
-            .collect();
-    }
-    let cost = CostTotals::of(
-        o.steps
-            .iter()
-            .filter(|s| s.kind.starts_with("run"))
-            .map(|s| {
-                (
-                    s.particles_steps.0,
-                    s.particles_steps.1,
-                    s.wall_s,
-                    s.diagnostic.is_some(),
-                )
-            }),
-    );
-    let finding =
-        match (&o.outside, last) {
-            (Some(w), _) => w.clone(),
-            (None, Some(s)) => {
-                format!(
-            "{} = {:.4e}, {} = {:.4e} gave mu_eff {} and sigma {} against the target ({}, {})",
-            o.axes[0].column(), s.params[0], o.axes[1].column(), s.params[1],
-            s.mu_eff.map_or("failed".into(), |m| format!("{m:.4e}")),
-            s.sigma.map_or("failed".into(), |m| format!("{m:.4e}")),
-            t.mu_eff, t.sigma
-        )
-            }
-            (None, None) => "no run was made".into(),
-        };
-    summary::write(
-        &o.dir,
-        "tune",
-        path,
-        &o.tune,
-        &checks,
-        cost,
-        json!({ "steps": o.steps, "finding": finding }),
-    )
-}
-
-/// Print the search and the verdict.
-pub fn print(o: &TuneOutcome) {
-    let t = &o.tune.target;
-    if let Some(w) = &o.outside {
-        println!("{w}");
-        return;
-    }
-    println!(
-        "| step | {} | {} | mu_eff | error | sigma | error |",
-        o.axes[0].column(),
-        o.axes[1].column()
-    );
-    println!("|---|---:|---:|---:|---:|---:|---:|");
-    for s in &o.steps {
-        let e = |x: Option<f64>, r: f64| {
-            x.map_or("—".into(), |x| format!("{:+.2}%", 100.0 * (x / r - 1.0)))
-        };
-        println!(
-            "| {} | {:.4e} | {:.4e} | {} | {} | {} | {} |",
-            s.kind,
-            s.params[0],
-            s.params[1],
-            s.mu_eff.map_or("—".into(), |m| format!("{m:.4e}")),
-            e(s.mu_eff, t.mu_eff),
-            s.sigma.map_or("—".into(), |m| format!("{m:.4e}")),
-            e(s.sigma, t.sigma),
-        );
-    }
-    let ok = o.steps.last().is_some_and(|s| within(s, &o.tune));
-    println!(
-        "target (mu_eff {}, sigma {}) {} within {}%; results in {}",
-        t.mu_eff,
-        t.sigma,
-        if ok { "REACHED" } else { "NOT reached" },
-        100.0 * o.tune.tolerance,
-        o.dir.display()
-    );
+        checks,
+        finding,
+    })
 }

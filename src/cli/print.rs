@@ -1,0 +1,209 @@
+//! What each command prints: the figures beside their references, the verdicts, the cost.
+
+use crate::config::droplet::DropletExperiment;
+use crate::experiment::{Experiment, Outcome};
+use crate::protocols::static_droplet::sigma_error;
+use crate::results::{Check, Verdict};
+use std::path::Path;
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("-".to_string(), |x| format!("{:+.3}%", 100.0 * x))
+}
+
+fn sci(x: Option<f64>, p: usize) -> String {
+    x.map_or("-".to_string(), |x| format!("{x:.p$e}"))
+}
+
+/// The verdict line of a list of checks.
+pub fn verdict_line(name: &str, checks: &[Check], dir: &Path) {
+    let v = Verdict::combine(checks.iter().map(|c| c.verdict));
+    let not_ok: Vec<&Check> = checks.iter().filter(|c| !c.verdict.is_ok()).collect();
+    println!(
+        "{name}: {} ({} checks, {} not as expected); results in {}",
+        v.word(),
+        checks.len(),
+        not_ok.len(),
+        dir.display()
+    );
+    for c in not_ok {
+        println!(
+            "  {} {}: {}",
+            c.verdict.word(),
+            c.check,
+            c.note.clone().unwrap_or_default()
+        );
+    }
+}
+
+/// Print an experiment's outcome.
+pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
+    match (exp, outcome) {
+        (
+            Experiment::Saos(_),
+            Outcome::Saos {
+                runs, run_checks, ..
+            },
+        ) => {
+            println!(
+                "{:>9} {:>11} {:>11} {:>11} {:>10} {:>10} {:>7} {:>8} {:>7}  check",
+                "omega", "G'", "G''", "G''_ref", "G'' err", "G'/|G*|", "steps", "wall s", "us/p-s"
+            );
+            for ((r, m), c) in runs.iter().zip(run_checks) {
+                let md = m.moduli;
+                println!(
+                    "{:>9.4} {:>11} {:>11} {:>11} {:>10} {:>10} {:>7} {:>8.1} {:>7.2}  {}{}",
+                    r.omega,
+                    sci(md.map(|m| m.g_storage), 3),
+                    sci(md.map(|m| m.g_loss), 4),
+                    sci(m.reference.map(|r| r.g_loss), 4),
+                    pct(m.g_loss_rel_error),
+                    pct(m.g_storage_rel_error),
+                    r.cost.steps,
+                    r.cost.wall_s,
+                    r.cost.us_per_particle_step,
+                    Verdict::combine(c.iter().map(|c| c.verdict)).word(),
+                    r.failure
+                        .as_ref()
+                        .map_or(String::new(), |f| format!(": {f}"))
+                );
+            }
+        }
+        (Experiment::StaticDroplet(e), Outcome::StaticDroplet { runs, fit, .. }) => {
+            static_drops(e, runs, *fit)
+        }
+        (
+            Experiment::OscillatingDroplet(_),
+            Outcome::OscillatingDroplet {
+                run, measured: m, ..
+            },
+        ) => {
+            let f = |x: Option<f64>| sci(x, 5);
+            println!(
+                "{:<26} {:>13} {:>13} {:>9}",
+                "", "measured", "theory", "error"
+            );
+            println!(
+                "{:<26} {:>13} {:>13} {:>9}",
+                "period (natural) T0",
+                f(m.period_natural),
+                f(m.period_rayleigh),
+                pct(m.period_error)
+            );
+            println!("{:<26} {:>13}", "period (damped) Td", f(m.period_damped));
+            println!("{:<26} {:>13}", "period (FFT)", f(m.period_fft));
+            println!(
+                "{:<26} {:>13} {:>13} {:>9}",
+                "damping rate",
+                f(m.damping_rate),
+                f(Some(m.damping_rate_theory)),
+                pct(m.damping_error)
+            );
+            println!(
+                "{:<26} {:>13} {:>13} {:>9}",
+                "sigma",
+                f(m.sigma),
+                f(m.sigma_expected),
+                pct(m.sigma_error)
+            );
+            cost_line(&run.cost, run.failure.as_deref());
+        }
+        (Experiment::TaylorGreen(e), Outcome::TaylorGreen { run: r, .. }) => {
+            println!("| Re | particles | h/L0 | t | steps | wall s | µs/particle-step | PPE iterations | max|u| | exact | error | L1 u | L1 p | energy rate error |");
+            println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+            println!(
+                "| {} | {} | {} | {:.4} | {} | {:.1} | {:.2} | {:.1} | {:.5} | {:.5} | {:+.3}% | {:.3}% | {:.2}% | {:+.3}% |",
+                e.reynolds,
+                r.cost.particles,
+                e.kernel.h_over_dx,
+                r.t_end,
+                r.cost.steps,
+                r.cost.wall_s,
+                r.cost.us_per_particle_step,
+                r.cost.ppe_iterations_mean,
+                r.u_max,
+                r.u_exact,
+                100.0 * r.u_max_error,
+                100.0 * r.l1_velocity,
+                100.0 * r.l1_pressure,
+                100.0 * r.energy_rate_error()
+            );
+            if let Some(f) = &r.failure {
+                println!("FAILED: {f}");
+            }
+        }
+        _ => {}
+    }
+    verdict_line(exp.name(), outcome.checks(), dir);
+}
+
+/// "particles N, steps S, wall W s, U us/particle-step[; FAILED: …]".
+pub fn cost_line(c: &crate::results::Cost, failure: Option<&str>) {
+    println!(
+        "particles {}, steps {}, wall {:.1} s, {:.2} us/particle-step{}",
+        c.particles,
+        c.steps,
+        c.wall_s,
+        c.us_per_particle_step,
+        failure.map_or(String::new(), |e| format!("; FAILED: {e}"))
+    );
+}
+
+fn static_drops(
+    exp: &DropletExperiment,
+    runs: &[crate::protocols::static_droplet::StaticRun],
+    fit: Option<crate::results::summary::InverseRadiusFit>,
+) {
+    let expected = exp.surface_tension.expected_sigma();
+    let err = |x: Option<f64>| match (x, expected) {
+        (Some(e), Some(s)) if s > 0.0 => format!("{:+.2}%", 100.0 * e),
+        (Some(e), _) => format!("{e:+.2e}"),
+        _ => "-".into(),
+    };
+    println!(
+        "{:>8} {:>8} {:>11} {:>11} {:>11} {:>11} {:>9} {:>10} {:>6} {:>7} {:>8} {:>7}  status",
+        "R",
+        "R_eq",
+        "dp",
+        "p_virial",
+        "sigma",
+        "expected",
+        "error",
+        "u_parasit",
+        "N",
+        "steps",
+        "wall s",
+        "us/p-s"
+    );
+    for r in runs {
+        println!(
+            "{:>8.4} {:>8.4} {:>11.4e} {:>11.4e} {:>11.4e} {:>11} {:>9} {:>10.3e} {:>6} {:>7} {:>8.1} {:>7.2}  {}",
+            r.radius_nominal,
+            r.radius,
+            r.p_inner,
+            r.p_virial,
+            r.sigma,
+            sci(expected, 4),
+            err(sigma_error(r.sigma, expected).filter(|_| r.failure.is_none())),
+            r.u_max_end,
+            r.cost.particles,
+            r.cost.steps,
+            r.cost.wall_s,
+            r.cost.us_per_particle_step,
+            match &r.failure {
+                Some(f) => format!("FAILED: {f}"),
+                None if r.settled => "settled".into(),
+                None => "ran to duration".into(),
+            }
+        );
+    }
+    if let Some(f) = fit {
+        println!(
+            "fit p_in = p_offset + sigma/R over {} radii: sigma = {:.4e} (expected {}, error {}), p_offset = {:.3e}",
+            runs.iter().filter(|r| r.failure.is_none()).count(),
+            f.sigma,
+            sci(expected, 4),
+            err(sigma_error(f.sigma, expected)),
+            f.p_offset
+        );
+    }
+}

@@ -1,0 +1,243 @@
+//! A map's folder: `map.json` (which map, from where), `points/` (one record per point, the
+//! store `--resume`, `--shard` and `rheo merge` share), and the assembled map: `map.csv`
+//! (long form), `points.csv`, heat maps, contours, `jacobian.csv` and the summary.
+
+use super::store::FolderStore;
+use super::{opt, plot_error, row};
+use crate::results::summary::Details;
+use crate::results::{CostTotals, Summary};
+use crate::studies::map::{point_key, Assembled, MapRecord, PointRecord};
+use anyhow::{bail, Context, Result};
+use rheo_analysis::heatmap::{write_contours, write_heatmap, ContourChart, Field, HeatMap};
+use rheo_analysis::table::{write_csv_and_parquet, Row, Value};
+use std::path::Path;
+
+/// Read a JSON file into `T`, naming the file on error.
+pub fn read_json<T: for<'de> serde::Deserialize<'de>>(path: &Path) -> Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+}
+
+/// The map record of a folder.
+pub fn read_record(dir: &Path) -> Result<MapRecord> {
+    read_json(&dir.join("map.json"))
+}
+
+/// Prepare `dir` for `record`: with `resume`, a folder of another map is refused; without it,
+/// old point records are cleared. Returns the point store.
+pub fn open(dir: &Path, record: &MapRecord, resume: bool) -> Result<FolderStore> {
+    let file = dir.join("map.json");
+    if resume && file.exists() {
+        let old = read_record(dir)?;
+        if old.map != record.map {
+            bail!(super::store::ResumeMismatch(dir.display().to_string()));
+        }
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let store = FolderStore::new(&dir.join("points"))?;
+    if !resume {
+        store.clear()?;
+    }
+    super::write_file(&file, serde_json::to_string_pretty(record)?.as_bytes())?;
+    Ok(store)
+}
+
+/// The point records kept in `dir`.
+pub fn read_points(dir: &Path) -> Result<Vec<PointRecord>> {
+    let store = FolderStore::new(&dir.join("points"))?;
+    store
+        .all()?
+        .iter()
+        .map(|b| {
+            rmp_serde::from_slice(b)
+                .with_context(|| format!("reading a point record in {}", dir.display()))
+        })
+        .collect()
+}
+
+/// The map record and point records of the shard folders, refusing shards of different maps.
+pub fn read_shards(shards: &[std::path::PathBuf]) -> Result<(MapRecord, Vec<PointRecord>)> {
+    let Some(first) = shards.first() else {
+        bail!("rheo merge: name at least one shard folder");
+    };
+    let record = read_record(first)?;
+    let mut recs = Vec::new();
+    for s in shards {
+        let r = read_record(s)?;
+        if r.map != record.map {
+            bail!(
+                "{} holds a different map from {}",
+                s.display(),
+                first.display()
+            );
+        }
+        recs.extend(read_points(s)?);
+    }
+    Ok((record, recs))
+}
+
+/// Write `record` and its point records into the folder `out` (its old points cleared).
+pub fn write_points(out: &Path, record: &MapRecord, recs: &[PointRecord]) -> Result<()> {
+    let store = FolderStore::new(&out.join("points"))?;
+    store.clear()?;
+    for rec in recs {
+        let bytes = rmp_serde::to_vec_named(rec)?;
+        crate::runner::RecordStore::save(&store, &point_key(rec.point.index), &bytes)
+            .map_err(|e| anyhow::anyhow!(e))?;
+    }
+    super::write_file(
+        &out.join("map.json"),
+        serde_json::to_string_pretty(record)?.as_bytes(),
+    )
+}
+
+fn map_row(r: &crate::studies::map::MapRow) -> Row {
+    row(vec![
+        ("point", r.point.into()),
+        ("S", r.strength.into()),
+        ("x2", r.range.into()),
+        ("phi", r.ratio.into()),
+        ("gamma", opt(r.gamma)),
+        ("measurement", r.measurement.clone().into()),
+        ("omega", opt(r.omega)),
+        ("G_storage", opt(r.g_storage)),
+        ("G_loss", opt(r.g_loss)),
+        ("tan_delta", opt(r.tan_delta)),
+        ("mu_eff", opt(r.mu_eff)),
+        ("i3_over_i1", opt(r.i3_over_i1)),
+        ("sigma", opt(r.sigma)),
+        ("p_offset", opt(r.p_offset)),
+        ("p_virial", opt(r.p_virial)),
+        ("sigma_virial", r.sigma_virial.into()),
+        ("p_pif_virial", r.p_pif_virial.into()),
+        ("status", r.status.clone().into()),
+        ("diagnostic", r.diagnostic.clone().into()),
+        ("particles", r.cost.particles.into()),
+        ("steps", r.cost.steps.into()),
+        ("wall_s", r.cost.wall_s.into()),
+        ("us_per_particle_step", r.cost.us_per_particle_step.into()),
+    ])
+}
+
+/// Write the assembled map of `record` into `dir`: tables, plots and summary.
+pub fn write_assembled(dir: &Path, record: &MapRecord, a: &Assembled) -> Result<()> {
+    let map = &record.map;
+    write_csv_and_parquet(
+        &a.rows.iter().map(map_row).collect::<Vec<_>>(),
+        &dir.join("map"),
+    )?;
+    let (ax, ay) = (&map.grid[0], &map.grid[1]);
+    let (px, py) = (ax.param.column(), ay.param.column());
+    let point_rows: Vec<Row> = a
+        .points
+        .iter()
+        .map(|(i, p, v)| {
+            row(vec![
+                ("point", Value::from(*i)),
+                (px, p[0].into()),
+                (py, p[1].into()),
+                ("mu_eff", opt(v[0])),
+                ("G_storage_lowest_omega", opt(v[1])),
+                ("sigma", opt(v[2])),
+            ])
+        })
+        .collect();
+    write_csv_and_parquet(&point_rows, &dir.join("points"))?;
+    for plane in &a.planes {
+        let suffix = plane
+            .slice
+            .map_or(String::new(), |(p, v)| format!("_{}_{v}", p.column()));
+        let title_suffix = plane
+            .slice
+            .map_or(String::new(), |(p, v)| format!(" ({} = {v})", p.column()));
+        let heat = |name: &str, label: &str, z: &crate::studies::map::Grid| -> Result<()> {
+            write_heatmap(
+                &HeatMap {
+                    title: format!("{}: {label}{title_suffix}", map.name),
+                    x_label: px.into(),
+                    x: ax.values.clone(),
+                    y_label: py.into(),
+                    y: ay.values.clone(),
+                    field: Field {
+                        label: label.into(),
+                        z: z.clone(),
+                    },
+                },
+                &dir.join(format!("{name}{suffix}")),
+            )
+            .map_err(plot_error)
+        };
+        heat(
+            "heat_mu_eff",
+            "mu_eff = G''/omega at the lowest omega",
+            &plane.mu,
+        )?;
+        heat("heat_g_storage", "G' at the lowest omega", &plane.g_storage)?;
+        heat("heat_sigma", "sigma", &plane.sigma)?;
+        write_contours(
+            &ContourChart {
+                title: format!("{}: contours of mu_eff and sigma{title_suffix}", map.name),
+                x_label: px.into(),
+                x: ax.values.clone(),
+                y_label: py.into(),
+                y: ay.values.clone(),
+                fields: vec![
+                    Field {
+                        label: "mu_eff".into(),
+                        z: plane.mu.clone(),
+                    },
+                    Field {
+                        label: "sigma".into(),
+                        z: plane.sigma.clone(),
+                    },
+                ],
+                levels: 4,
+            },
+            &dir.join(format!("independence{suffix}")),
+        )
+        .map_err(plot_error)?;
+    }
+    let jrows: Vec<Row> = a
+        .jacobian
+        .iter()
+        .map(|s| {
+            let j = s.jacobian;
+            vec![
+                ("point".to_string(), Value::from(s.point)),
+                (px.to_string(), s.params[0].into()),
+                (py.to_string(), s.params[1].into()),
+                (format!("dln_mu_dln_{px}"), j[0].into()),
+                (format!("dln_mu_dln_{py}"), j[1].into()),
+                (format!("dln_sigma_dln_{px}"), j[2].into()),
+                (format!("dln_sigma_dln_{py}"), j[3].into()),
+                ("condition_number".to_string(), s.condition_number.into()),
+            ]
+        })
+        .collect();
+    if jrows.is_empty() {
+        // A Jacobian left by an earlier assembly of this folder would contradict the summary.
+        for ext in ["csv", "parquet"] {
+            let old = dir.join(format!("jacobian.{ext}"));
+            if old.exists() {
+                std::fs::remove_file(&old)
+                    .with_context(|| format!("removing the stale {}", old.display()))?;
+            }
+        }
+    } else {
+        write_csv_and_parquet(&jrows, &dir.join("jacobian"))?;
+    }
+    let summary = Summary::new(
+        &map.name,
+        &record.file,
+        serde_json::to_value(map)?,
+        a.checks.clone(),
+        CostTotals::of(a.rows.iter().map(|r| (&r.cost, r.status != "ok"))),
+        Details::Map {
+            points: map.points().len(),
+            failed_rows: a.rows.iter().filter(|r| r.status != "ok").count(),
+        },
+    )
+    .with_finding(&a.finding);
+    super::summary::write(dir, &summary)
+}

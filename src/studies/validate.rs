@@ -1,0 +1,27 @@
+//! The validation set: every bundled experiment, the command that runs it, and the condition
+//! for writing the committed report (a clean build at the checkout's commit).
+
+use std::path::Path;
+
+/// The bundled validation set: (command, experiment file), in the order they run; the tuning
+/// reads the map written before it.
+pub const BUNDLED: [(&str, &str); 12] = [
+    ("sweep", "experiments/saos.json"),
+    ("sweep", "experiments/saos_3d.json"),
+    ("droplet", "experiments/droplet_static.json"),
+    ("droplet", "experiments/droplet_static_3d.json"),
+    ("oscillate", "experiments/droplet_oscillating.json"),
+    ("oscillate", "experiments/droplet_adami.json"),
+    ("oscillate", "experiments/droplet_oscillating_3d.json"),
+    ("taylor-green", "experiments/taylor_green.json"),
+    ("converge", "experiments/convergence.json"),
+    ("stability", "experiments/stability.json"),
+    ("map", "experiments/pif_map.json"),
+    ("tune", "experiments/pif_tune.json"),
+];
+
+/// Why `rheo validate` may not write a report from the checkout at `repo` (unless told to
+/// anyway): its results would not name a clean commit.
+pub fn refusal(repo: &Path) -> Option<String> {
+    crate::provenance::unclean_reason(repo)
+}
