@@ -94,6 +94,24 @@ fn a_failing_check_is_shown_failing() {
     assert!(row.starts_with(" class=\"fail\""), "{row}");
 }
 
+/// A folder whose summary another version wrote is left out, named, instead of stopping the
+/// report.
+#[test]
+fn an_unreadable_summary_is_left_out_and_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    copy_dir(Path::new("tests/fixtures/report"), tmp.path());
+    std::fs::create_dir_all(tmp.path().join("old")).unwrap();
+    std::fs::write(
+        tmp.path().join("old/summary.json"),
+        r#"{ "kind": "saos", "all_pass": true }"#,
+    )
+    .unwrap();
+    let w = rheo::report::write(tmp.path()).unwrap();
+    assert_eq!((w.entries, w.skipped.len()), (2, 1));
+    let md = std::fs::read_to_string(&w.markdown).unwrap();
+    assert!(md.contains("Left out") && md.contains("old"), "{md}");
+}
+
 /// Results from a dirty tree, or from two builds, are flagged at the top of the report.
 #[test]
 fn mixed_or_dirty_provenance_is_flagged() {

@@ -210,6 +210,9 @@ fn install_interrupt() {
 /// Write the report of `root` and say where it went.
 fn report(root: &Path) -> Result<(), CliError> {
     let w = crate::report::write(root).map_err(CliError::Failed)?;
+    for s in &w.skipped {
+        eprintln!("warning: left out of the report: {s}");
+    }
     println!(
         "report of {} results folders ({} checks not as expected): {} and {}",
         w.entries,

@@ -278,10 +278,16 @@ fn provenance_blocks(entries: &[Entry], out: &mut Vec<Block>) {
     }
 }
 
-/// The whole report.
-pub fn build(entries: &[Entry]) -> Vec<Block> {
+/// The whole report of `entries`; `skipped` folders had summaries it could not read.
+pub fn build(entries: &[Entry], skipped: &[String]) -> Vec<Block> {
     let mut out = vec![Block::Heading(1, "rheo validation report".into())];
     provenance_blocks(entries, &mut out);
+    if !skipped.is_empty() {
+        out.push(Block::Text(format!(
+            "Left out, their summary.json could not be read (written by another rheo version?): {}.",
+            skipped.join("; ")
+        )));
+    }
     out.push(Block::Heading(2, "Checks against theory".into()));
     out.push(Block::Text(
         "PASS: within the stated tolerance of an exact reference. FAIL: outside it, or the run stopped (the note says what and by how much). Expected outcome met / NOT met: the file declares what the result should show (a series that should not converge, a case that should stop). No reference: measured values with no analytic reference for the setting. Answer: a result that is a finding, not a tolerance (a tuning target outside the map)."

@@ -48,12 +48,12 @@ fn inline_svg(svg: &str) -> &str {
     }
 }
 
-/// Render the report of `entries` as a self-contained HTML page.
-pub fn render(entries: &[Entry]) -> String {
+/// Render the report of `entries` (and the folders `skipped`) as a self-contained HTML page.
+pub fn render(entries: &[Entry], skipped: &[String]) -> String {
     let mut out = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>rheo validation report</title><style>{STYLE}</style></head><body>\n"
     );
-    for b in build(entries) {
+    for b in build(entries, skipped) {
         match b {
             Block::Heading(level, text) => {
                 out.push_str(&format!("<h{level}>{}</h{level}>\n", esc(&text)))

@@ -26,10 +26,10 @@ fn table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
     out.push('\n');
 }
 
-/// Render the report of `entries` as Markdown.
-pub fn render(entries: &[Entry]) -> String {
+/// Render the report of `entries` (and the folders `skipped`) as Markdown.
+pub fn render(entries: &[Entry], skipped: &[String]) -> String {
     let mut out = String::new();
-    for b in build(entries) {
+    for b in build(entries, skipped) {
         match b {
             Block::Heading(level, text) => {
                 out.push_str(&format!("{} {text}\n\n", "#".repeat(level as usize)))

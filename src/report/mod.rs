@@ -161,12 +161,18 @@ fn load_entry(root: &Path, dir: &Path) -> Result<Entry> {
 
 /// Every results folder (one holding `summary.json`) under `root`, in protocol order then by
 /// name. Snapshots and series folders are not descended into.
-pub fn gather(root: &Path) -> Result<Vec<Entry>> {
+/// Folders whose `summary.json` could not be read (another rheo version's), with why, are
+/// returned beside the entries instead of stopping the report.
+pub fn gather(root: &Path) -> Result<(Vec<Entry>, Vec<String>)> {
     let mut found = Vec::new();
+    let mut skipped = Vec::new();
     let mut stack = vec![root.to_path_buf()];
     while let Some(d) = stack.pop() {
         if d.join("summary.json").is_file() {
-            found.push(load_entry(root, &d)?);
+            match load_entry(root, &d) {
+                Ok(e) => found.push(e),
+                Err(e) => skipped.push(format!("{}: {e:#}", d.display())),
+            }
             continue;
         }
         for e in std::fs::read_dir(&d).with_context(|| format!("listing {}", d.display()))? {
@@ -181,7 +187,8 @@ pub fn gather(root: &Path) -> Result<Vec<Entry>> {
             .cmp(&kind_rank(b.kind()))
             .then_with(|| a.folder.cmp(&b.folder))
     });
-    Ok(found)
+    skipped.sort();
+    Ok((found, skipped))
 }
 
 /// What `write` produced.
@@ -192,15 +199,17 @@ pub struct Written {
     pub html: PathBuf,
     /// Results folders included.
     pub entries: usize,
+    /// Folders left out because their summary could not be read, with why.
+    pub skipped: Vec<String>,
     /// Checks whose result is not what its file says it should be, over all folders.
     pub failed_checks: usize,
 }
 
 /// Gather `root` and write `root/index.md` and `root/index.html`.
 pub fn write(root: &Path) -> Result<Written> {
-    let entries = gather(root)?;
-    let md = markdown::render(&entries);
-    let html = html::render(&entries);
+    let (entries, skipped) = gather(root)?;
+    let md = markdown::render(&entries, &skipped);
+    let html = html::render(&entries, &skipped);
     let markdown = root.join("index.md");
     let page = root.join("index.html");
     crate::output::write_file(&markdown, md.as_bytes())?;
@@ -209,6 +218,7 @@ pub fn write(root: &Path) -> Result<Written> {
         markdown,
         html: page,
         entries: entries.len(),
+        skipped,
         failed_checks: entries
             .iter()
             .flat_map(|e| e.checks())
