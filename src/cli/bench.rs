@@ -8,7 +8,7 @@ use crate::studies::bench::{self, BenchCase};
 use std::path::PathBuf;
 
 /// The flags of `rheo bench`.
-#[derive(clap::Args, Clone, Debug)]
+#[derive(clap::Parser, Clone, Debug)]
 pub struct BenchArgs {
     /// Particle counts of the SAOS box (square lattices of about this many particles).
     #[arg(long, value_delimiter = ',', default_values_t = vec![2500usize, 10000, 40000], conflicts_with = "droplet_boxes")]
@@ -37,6 +37,16 @@ pub struct BenchArgs {
     /// No progress lines.
     #[arg(long)]
     quiet: bool,
+}
+
+impl BenchArgs {
+    /// The default bench (every flag at its default), writing into `out`.
+    pub fn into_folder(out: PathBuf, quiet: bool) -> Self {
+        let mut b = <Self as clap::Parser>::parse_from(["bench"]);
+        b.out = Some(out);
+        b.quiet = quiet;
+        b
+    }
 }
 
 fn refuse(flag: &str, reason: impl std::fmt::Display) -> CliError {

@@ -31,10 +31,14 @@ fn command(name: &str, file: &str, root: &Path, quiet: bool, threads: Option<u16
         "converge" => Command::Converge(run),
         "stability" => Command::Stability(run),
         "map" => Command::Map { run, shard: None },
-        _ => Command::Tune {
+        "tune" => Command::Tune {
             run,
             map: Some(root.join("pif_map")),
         },
+        _ => Command::Bench(super::bench::BenchArgs::into_folder(
+            root.join("bench"),
+            quiet,
+        )),
     }
 }
 
@@ -55,6 +59,9 @@ pub fn run(allow_dirty: bool, root: &Path, quiet: bool, threads: Option<u16>) ->
         }
         let clock = std::time::Instant::now();
         println!("== rheo {name} {file}");
+        if name == "bench" && threads.is_some() {
+            eprintln!("note: bench runs its own thread counts (1 and 2), not --threads");
+        }
         match dispatch(&command(name, file, root, quiet, threads)) {
             Ok(Finished { as_expected }) => all &= as_expected,
             Err(e) => {

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
-/// reads the map written before it.
-pub const BUNDLED: [(&str, &str); 12] = [
+/// reads the map written before it, and `bench` (no file) times the step last.
+pub const BUNDLED: [(&str, &str); 13] = [
     ("sweep", "experiments/saos.json"),
     ("sweep", "experiments/saos_3d.json"),
     ("droplet", "experiments/droplet_static.json"),
@@ -18,6 +18,7 @@ pub const BUNDLED: [(&str, &str); 12] = [
     ("stability", "experiments/stability.json"),
     ("map", "experiments/pif_map.json"),
     ("tune", "experiments/pif_tune.json"),
+    ("bench", ""),
 ];
 
 /// Why `rheo validate` may not write a report from the checkout at `repo` (unless told to
