@@ -319,3 +319,73 @@ fn curvature_of_a_ring_packed_drop() {
     assert!((mf - 1.0).abs() < 0.02, "{mf}");
     assert!((md - 1.0).abs() < 0.02, "{md}");
 }
+
+/// The solver's `auto` choices are made once, when the scene is built, from what it has: a drop
+/// (free surface) gets the central viscous operator integrated explicitly, a periodic SAOS box
+/// the Laplacian integrated implicitly. (A free surface used to be added after construction,
+/// which left the periodic choice in place.)
+#[test]
+fn a_scene_resolves_its_viscous_operator_when_it_is_built() {
+    use rheo::engine::settings::{ViscousIntegration, ViscousOperator};
+    use rheo::experiment::{Experiment, Protocol};
+    let exp = experiment(
+        r#"{"name": "t", "dimension": 2, "fluid": {"density": 1.0, "viscosity": 0.1},
+            "surface_tension": {"model": "csf", "sigma": 1.0},
+            "droplet": {"radius": 0.15, "spacing": 0.01, "box": 0.6}}"#,
+    );
+    let drop = build::<2>(&exp, 0.15, false);
+    assert!(drop.has_free_surface());
+    assert_eq!(drop.settings().viscous_operator, ViscousOperator::Central);
+    assert_eq!(
+        drop.settings().viscous_integration,
+        ViscousIntegration::Explicit
+    );
+    let Experiment::Saos(saos) = common::experiment(
+        Protocol::Saos,
+        r#"{"name": "s", "dimension": 2, "fluid": {"density": 1.0, "viscosity": 0.1},
+            "box": {"length": [1.0, 1.0], "particles": [16, 16]},
+            "saos": {"amplitude": 0.5, "omega": [10.0], "periods": 1, "transient_periods": 1}}"#,
+    ) else {
+        unreachable!()
+    };
+    let bx = rheo::protocols::saos::build::<2>(&saos, 10.0);
+    assert!(!bx.has_free_surface());
+    assert_eq!(bx.settings().viscous_operator, ViscousOperator::Laplacian);
+    assert_eq!(
+        bx.settings().viscous_integration,
+        ViscousIntegration::Implicit
+    );
+}
+
+/// The damping check names the rate it uses: Lamb's 4ν/R² in 2D, 5ν/R² in 3D (it used to say
+/// 4ν/R² in 3D too).
+#[test]
+fn the_damping_check_names_the_rate_of_its_dimension() {
+    use rheo::protocols::oscillating_droplet::{checks, measure, OscillatingRun};
+    use rheo_analysis::droplet::DampedCosine;
+    for (d, rate) in [(2, "4 nu / R^2"), (3, "5 nu / R^2")] {
+        let exp = experiment(&format!(
+            r#"{{"name": "t", "dimension": {d}, "fluid": {{"density": 1.0, "viscosity": 0.05}},
+                "surface_tension": {{"model": "csf", "sigma": 1.0}},
+                "droplet": {{"radius": 0.2, "spacing": 0.02, "box": 0.8}},
+                "oscillation": {{"periods": 2}}}}"#
+        ));
+        let mut run = OscillatingRun::not_run();
+        run.failure = None;
+        run.radius = 0.2;
+        run.fit = Some(DampedCosine {
+            offset: 0.0,
+            amplitude: 0.1,
+            rate: 4.0,
+            omega: 25.0,
+            phase: 0.0,
+        });
+        let m = measure(&exp, &run);
+        let lamb = if d == 2 { 4.0 } else { 5.0 } * 0.05 / 0.04;
+        assert!((m.damping_rate_theory - lamb).abs() < 1e-12);
+        let c = checks(&exp, &run, &m);
+        let damping = c.iter().find(|c| c.check.contains("damping")).unwrap();
+        assert!(damping.check.contains(rate), "{}", damping.check);
+        assert!((damping.reference.unwrap() - lamb).abs() < 1e-12);
+    }
+}

@@ -231,7 +231,8 @@ pub fn experiment_at(
 /// Read and validate a map; every point's experiments are built and validated before
 /// anything runs. Returns the map and, per point, its experiments in `measurements` order.
 pub fn load_map(path: &Path) -> Result<(PifMap, Vec<Vec<Experiment>>), ConfigError> {
-    let map: PifMap = super::read(path)?;
+    let mut map: PifMap = super::read(path)?;
+    map.output.resolve(&super::base_dir(path));
     super::study::study_name(path, &map.name)?;
     super::validate::threads_field("threads", map.threads)
         .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;

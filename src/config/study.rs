@@ -193,7 +193,8 @@ fn has_reference(path: &Path, e: &Experiment) -> Result<(), ConfigError> {
 pub fn load_convergence(
     path: &Path,
 ) -> Result<(ConvergenceStudy, Vec<Vec<Experiment>>), ConfigError> {
-    let s: ConvergenceStudy = super::read(path)?;
+    let mut s: ConvergenceStudy = super::read(path)?;
+    s.output.resolve(&super::base_dir(path));
     study_name(path, &s.name)?;
     super::validate::threads_field("threads", s.threads)
         .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;
@@ -299,7 +300,8 @@ pub fn load_convergence(
 /// Read and validate a stability study; every case's experiment is built and validated before
 /// anything runs.
 pub fn load_stability(path: &Path) -> Result<(StabilityStudy, Vec<Experiment>), ConfigError> {
-    let s: StabilityStudy = super::read(path)?;
+    let mut s: StabilityStudy = super::read(path)?;
+    s.output.resolve(&super::base_dir(path));
     study_name(path, &s.name)?;
     super::validate::threads_field("threads", s.threads)
         .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;

@@ -11,7 +11,7 @@ use std::path::Path;
 
 /// µs per particle-step of `seconds` spent over case `c`'s timed steps.
 pub fn us(c: &BenchCase, seconds: f64) -> f64 {
-    us_per_particle_step(seconds, c.particles, c.steps)
+    us_per_particle_step(seconds, c.particles as f64 * c.steps as f64)
 }
 
 /// The row of one case; `base` is the same scene's µs per particle-step on its first thread

@@ -19,6 +19,18 @@ pub fn read_json<T: for<'de> serde::Deserialize<'de>>(path: &Path) -> Result<T> 
     serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
 }
 
+/// Whether two maps are the same map: equal but for the fields that do not change results
+/// (`threads`, `output`), so a resume or a shard may use other threads.
+pub fn same_map(a: &crate::config::map::PifMap, b: &crate::config::map::PifMap) -> bool {
+    let plain = |m: &crate::config::map::PifMap| {
+        let mut m = m.clone();
+        m.threads = None;
+        m.output = Default::default();
+        m
+    };
+    plain(a) == plain(b)
+}
+
 /// The map record of a folder.
 pub fn read_record(dir: &Path) -> Result<MapRecord> {
     read_json(&dir.join("map.json"))
@@ -30,7 +42,7 @@ pub fn open(dir: &Path, record: &MapRecord, resume: bool) -> Result<FolderStore>
     let file = dir.join("map.json");
     if resume && file.exists() {
         let old = read_record(dir)?;
-        if old.map != record.map {
+        if !same_map(&old.map, &record.map) {
             bail!(super::store::ResumeMismatch(dir.display().to_string()));
         }
     }
@@ -65,7 +77,7 @@ pub fn read_shards(shards: &[std::path::PathBuf]) -> Result<(MapRecord, Vec<Poin
     let mut recs = Vec::new();
     for s in shards {
         let r = read_record(s)?;
-        if r.map != record.map {
+        if !same_map(&r.map, &record.map) {
             bail!(
                 "{} holds a different map from {}",
                 s.display(),

@@ -3,11 +3,11 @@
 use crate::engine::isph::{Simulation, Timers};
 use serde::{Deserialize, Serialize};
 
-/// Wall time per particle per step (µs); 0 for a run that took no step.
-pub fn us_per_particle_step(wall_s: f64, particles: usize, steps: usize) -> f64 {
-    let ps = particles as f64 * steps as f64;
-    if ps > 0.0 {
-        1e6 * wall_s / ps
+/// Wall time per particle per step (µs) of `wall_s` seconds over `particle_steps`; 0 for a
+/// run that took no step.
+pub fn us_per_particle_step(wall_s: f64, particle_steps: f64) -> f64 {
+    if particle_steps > 0.0 {
+        1e6 * wall_s / particle_steps
     } else {
         0.0
     }
@@ -43,7 +43,7 @@ impl Cost {
             particles,
             steps,
             wall_s,
-            us_per_particle_step: us_per_particle_step(wall_s, particles, steps),
+            us_per_particle_step: us_per_particle_step(wall_s, particles as f64 * steps as f64),
             ppe_iterations_mean: 0.0,
             timers: Timers::default(),
         }
@@ -110,11 +110,7 @@ impl CostTotals {
             t.particle_steps += c.particles as f64 * c.steps as f64;
             t.wall_s += c.wall_s;
         }
-        t.us_per_particle_step = if t.particle_steps > 0.0 {
-            1e6 * t.wall_s / t.particle_steps
-        } else {
-            0.0
-        };
+        t.us_per_particle_step = us_per_particle_step(t.wall_s, t.particle_steps);
         t
     }
 }
@@ -133,6 +129,6 @@ mod tests {
         assert!((s.us_per_particle_step - 3e6 / 10_000.0).abs() < 1e-9);
         let t = CostTotals::of([(&a, false), (&b, true)]);
         assert_eq!((t.runs, t.failed, t.particles, t.steps), (2, 1, 300, 40));
-        assert_eq!(us_per_particle_step(1.0, 0, 5), 0.0);
+        assert_eq!(us_per_particle_step(1.0, 0.0), 0.0);
     }
 }
