@@ -9,6 +9,7 @@ use crate::config::{patch, validate as v, ConfigError, OutputConfig, SaosExperim
 use crate::protocols::{oscillating_droplet, saos, static_droplet, taylor_green, RunContext};
 use crate::results::summary::InverseRadiusFit;
 use crate::results::{Check, Cost};
+use rheo_analysis::maxwell::MaxwellFit;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::path::Path;
@@ -206,6 +207,8 @@ pub enum Outcome {
         run_checks: Vec<Vec<Check>>,
         /// All checks.
         checks: Vec<Check>,
+        /// The single-mode Maxwell fit to the frequencies that ran (two at least).
+        maxwell: Option<MaxwellFit>,
     },
     /// Static drops.
     StaticDroplet {
@@ -420,10 +423,12 @@ impl Experiment {
                     .collect();
                 let run_checks = saos::checks(e, &runs);
                 let checks = run_checks.concat();
+                let maxwell = saos::maxwell_fit(&runs);
                 Outcome::Saos {
                     runs,
                     run_checks,
                     checks,
+                    maxwell,
                 }
             }
             Self::StaticDroplet(e) => {

@@ -431,7 +431,8 @@ fn bench_refuses_bad_and_conflicting_flags() {
     ]);
     assert_eq!(code, 0, "{err}");
     let csv = std::fs::read_to_string(dir.path().join("bench/bench.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 2, "{csv}");
+    // The Newtonian box and the same box with the Oldroyd-B polymer.
+    assert_eq!(csv.lines().count(), 3, "{csv}");
 }
 
 /// Exit code 2 is a refused input and nothing else: a run that cannot write its results
@@ -476,4 +477,63 @@ fn long_running_commands_share_their_flags() {
             assert!(help.contains("--report"), "`rheo {cmd}` lacks --report");
         }
     }
+}
+
+/// A polymer is refused by name where it cannot run: λ ≤ 0, η_p < 0, a solver that would not
+/// integrate it, a droplet scene; a per-frequency amplitude list must match the frequencies.
+#[test]
+fn polymer_and_amplitude_refusals_name_their_field() {
+    let with = |polymer: &str| {
+        GOOD.replace(
+            "\"viscosity\": 0.1 }",
+            &format!("\"viscosity\": 0.1, \"polymer\": {polymer} }}"),
+        )
+    };
+    refused(
+        &with(r#"{"viscosity": 0.4, "relaxation_time": 0}"#),
+        "fluid.polymer.relaxation_time",
+        "positive",
+    );
+    refused(
+        &with(r#"{"viscosity": 0.4, "relaxation_time": -1}"#),
+        "fluid.polymer.relaxation_time",
+        "negative",
+    );
+    refused(
+        &with(r#"{"viscosity": -0.4, "relaxation_time": 0.25}"#),
+        "fluid.polymer.viscosity",
+        "≥ 0",
+    );
+    refused(
+        &with(r#"{"viscosity": 0.4, "relaxation_time": 0.25}"#).replace(
+            "\"name\"",
+            "\"solver\": {\"viscous_integration\": \"explicit\"}, \"name\"",
+        ),
+        "solver.viscous_integration",
+        "implicit",
+    );
+    refused(
+        &with(r#"{"viscosity": 0.4, "relaxation_time": 0.25, "modulus": 1}"#),
+        "fluid.polymer",
+        "unknown field",
+    );
+    refused_by(
+        "droplet",
+        &DROP.replace(
+            "\"viscosity\": 0.05 }",
+            "\"viscosity\": 0.05, \"polymer\": {\"viscosity\": 0.1, \"relaxation_time\": 0.1} }",
+        ),
+        "fluid.polymer",
+        "not supported in droplet scenes",
+    );
+    refused(
+        &GOOD.replace("\"amplitude\": 0.5", "\"amplitude\": [0.5]"),
+        "saos.amplitude",
+        "one per saos.omega",
+    );
+    refused(
+        &GOOD.replace("\"amplitude\": 0.5", "\"amplitude\": [0.5, -1]"),
+        "saos.amplitude[1]",
+        "negative",
+    );
 }

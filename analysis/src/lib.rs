@@ -8,6 +8,7 @@ pub mod fit;
 pub mod fourier;
 pub mod harmonics;
 pub mod heatmap;
+pub mod maxwell;
 pub mod moduli;
 pub mod plot;
 pub mod table;

@@ -72,6 +72,29 @@ pub fn maxwell_moduli(g: f64, lambda: f64, eta_s: f64, omega: f64) -> (f64, f64)
     (g * wl * wl / d, g * wl / d + eta_s * omega)
 }
 
+/// Decay rate (1/time) of the slowest free mode of the SAOS box's single mode l (1/length):
+/// μl²/ρ for a Newtonian fluid (η_p = 0); for Oldroyd-B, −max Re s over the roots of
+/// ρλs² + (ρ + η_s λ l²)s + (η_s + η_p) l² = 0 (physics.md, "Single mode of the box").
+pub fn slowest_decay_rate(density: f64, eta_s: f64, eta_p: f64, lambda: f64, l: f64) -> f64 {
+    let l2 = l * l;
+    if eta_p == 0.0 || lambda == 0.0 {
+        return eta_s * l2 / density;
+    }
+    let (a, b, c) = (
+        density * lambda,
+        density + eta_s * lambda * l2,
+        (eta_s + eta_p) * l2,
+    );
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        // A complex pair: both decay at b/(2a).
+        b / (2.0 * a)
+    } else {
+        // Two real roots: the slower is the one nearer zero.
+        (b - disc.sqrt()) / (2.0 * a)
+    }
+}
+
 /// Standard error of G′ and G″ from per-period amplitudes (scatter of the periods / √P).
 pub fn standard_errors(s: &SaosSetup, per_period: &[Amplitudes]) -> Option<(f64, f64)> {
     let p = per_period.len();
@@ -208,6 +231,19 @@ mod tests {
                 m.g_loss
             );
         }
+    }
+
+    #[test]
+    fn the_slowest_free_mode_matches_the_reference_example() {
+        // physics.md's example, from ../shared/reference/oldroyd_saos.py: ρ 1, L 1, η_s 0.1,
+        // η_p 0.4, λ 0.25 gives s = −3.97 ± 7.95i.
+        let r = slowest_decay_rate(1.0, 0.1, 0.4, 0.25, 2.0 * PI);
+        assert!((r - 3.97).abs() < 0.01, "{r}");
+        assert!((slowest_decay_rate(1.0, 0.1, 0.0, 1.0, 2.0 * PI) - 0.4 * PI * PI).abs() < 1e-12);
+        // Real roots (ρ 1, l 1, η_s 1, η_p 0.1, λ 0.1: 0.1s² + 1.1s + 1.1 = 0, so
+        // s² + 11s + 11 = 0, s = −1.112, −9.888): the slower one limits.
+        let slow = slowest_decay_rate(1.0, 1.0, 0.1, 0.1, 1.0);
+        assert!((slow - (11.0 - 77f64.sqrt()) / 2.0).abs() < 1e-12, "{slow}");
     }
 
     #[test]

@@ -80,10 +80,18 @@ pub fn run(a: &BenchArgs) -> Outcome {
         let mut v = Vec::new();
         for &p in &a.particles {
             let n = (p as f64).sqrt().round() as usize;
-            let source = format!("--particles {p} (a {n}×{n} box)");
-            let e = bench::saos_experiment(n, precond, a.preconditioner_refresh, &source)
+            // The Newtonian box, and the same box with the Oldroyd-B polymer beside it.
+            for polymer in [false, true] {
+                let source = format!("--particles {p} (a {n}×{n} box)");
+                let e = bench::saos_experiment(
+                    n,
+                    (precond, a.preconditioner_refresh),
+                    polymer,
+                    &source,
+                )
                 .map_err(|e| refuse("--particles", e))?;
-            v.push((source, Some(e), 0.0));
+                v.push((source, Some(e), 0.0));
+            }
         }
         v
     };

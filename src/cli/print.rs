@@ -41,12 +41,15 @@ pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
         (
             Experiment::Saos(_),
             Outcome::Saos {
-                runs, run_checks, ..
+                runs,
+                run_checks,
+                maxwell,
+                ..
             },
         ) => {
             println!(
                 "{:>9} {:>11} {:>11} {:>11} {:>10} {:>10} {:>7} {:>8} {:>7}  check",
-                "omega", "G'", "G''", "G''_ref", "G'' err", "G'/|G*|", "steps", "wall s", "us/p-s"
+                "omega", "G'", "G''", "G''_ref", "G'' err", "G' err", "steps", "wall s", "us/p-s"
             );
             for ((r, m), c) in runs.iter().zip(run_checks) {
                 let md = m.moduli;
@@ -65,6 +68,19 @@ pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
                     r.failure
                         .as_ref()
                         .map_or(String::new(), |f| format!(": {f}"))
+                );
+            }
+            if let Some(m) = maxwell {
+                let se = |x: Option<f64>| x.map_or(String::new(), |v| format!(" ± {v:.2e}"));
+                println!(
+                    "single-mode Maxwell fit: G = {:.4e}{}, lambda = {:.4e}{}, eta_s = {:.4e}{} (rms relative residual {:.2e})",
+                    m.modulus,
+                    se(m.modulus_se),
+                    m.relaxation_time,
+                    se(m.relaxation_time_se),
+                    m.solvent_viscosity,
+                    se(m.solvent_viscosity_se),
+                    m.rms_relative_residual
                 );
             }
         }

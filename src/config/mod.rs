@@ -42,6 +42,9 @@ pub struct FluidConfig {
     /// Particle interaction force, when the fluid has one.
     #[serde(default)]
     pub pif: Option<PifConfig>,
+    /// An Oldroyd-B polymer in the solvent of viscosity `viscosity`, when the fluid has one.
+    #[serde(default)]
+    pub polymer: Option<PolymerConfig>,
 }
 
 impl FluidConfig {
@@ -52,6 +55,24 @@ impl FluidConfig {
             viscosity: self.viscosity,
         }
     }
+
+    /// The engine's polymer model, if the fluid has one.
+    pub fn oldroyd_b(&self) -> Option<crate::engine::polymer::OldroydB> {
+        self.polymer.map(|p| crate::engine::polymer::OldroydB {
+            viscosity: p.viscosity,
+            relaxation_time: p.relaxation_time,
+        })
+    }
+}
+
+/// An Oldroyd-B polymer: τ_p + λ τ_p^∇ = η_p (L + Lᵀ) (physics.md, "Maxwell / Oldroyd-B").
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolymerConfig {
+    /// Polymer viscosity η_p ≥ 0 (pressure·time).
+    pub viscosity: f64,
+    /// Relaxation time λ > 0 (time).
+    pub relaxation_time: f64,
 }
 
 /// The PIF pair law's parameters (physics.md, "Particle interaction force").
@@ -156,12 +177,34 @@ impl OmegaSpec {
     }
 }
 
+/// The forcing amplitude of a sweep: one for every frequency, or one per frequency (force per
+/// unit volume).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AmplitudeSpec {
+    /// The same A at every ω.
+    One(f64),
+    /// A per ω, in the order of `saos.omega`.
+    PerOmega(Vec<f64>),
+}
+
+impl AmplitudeSpec {
+    /// A at the k-th frequency.
+    pub fn at(&self, k: usize) -> f64 {
+        match self {
+            Self::One(a) => *a,
+            Self::PerOmega(v) => v.get(k).copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
 /// The SAOS protocol.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SaosConfig {
-    /// A in F_x = A sin(l y) sin(ωt), force per unit volume.
-    pub amplitude: f64,
+    /// A in F_x = A sin(l y) sin(ωt), force per unit volume: one value, or a list with one per
+    /// frequency (a smaller A at low ω keeps the strain small).
+    pub amplitude: AmplitudeSpec,
     /// Angular frequencies ω (1/time).
     pub omega: OmegaSpec,
     /// Periods measured once the response is steady.
@@ -197,15 +240,19 @@ pub struct ChecksConfig {
     pub g_loss_relative: f64,
     /// |G′| / |G*| allowed for a Newtonian fluid.
     pub g_storage_relative: f64,
+    /// |G′/G′_ref − 1| and |G″/G″_ref − 1| allowed for an Oldroyd-B fluid (tan δ: their sum),
+    /// where 0.1 ≤ λω ≤ 10 and the inertia ratio is at most 1; reported beyond.
+    pub viscoelastic_relative: f64,
 }
 
 impl Default for ChecksConfig {
     /// What the method achieves with margin: the bundled and test sweeps measure |G″/(μω) − 1|
-    /// ≤ 0.75% and |G′|/|G*| ≤ 0.08% (README).
+    /// ≤ 0.58% and |G′|/|G*| ≤ 0.08% (README).
     fn default() -> Self {
         Self {
             g_loss_relative: 0.01,
             g_storage_relative: 0.005,
+            viscoelastic_relative: 0.01,
         }
     }
 }

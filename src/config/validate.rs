@@ -3,7 +3,9 @@
 
 use super::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
 use super::taylor_green::TaylorGreenExperiment;
-use super::{memory, KernelConfig, OmegaRange, OmegaSpec, SaosExperiment};
+use super::{
+    memory, AmplitudeSpec, FluidConfig, KernelConfig, OmegaRange, OmegaSpec, SaosExperiment,
+};
 use crate::engine::settings::{SolverSettings, ViscousIntegration, ViscousOperator};
 
 /// (dotted field path, reason).
@@ -147,16 +149,23 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     let d = e.dimension;
     dimension(d)?;
     positive("fluid.density", e.fluid.density)?;
-    positive("fluid.viscosity", e.fluid.viscosity).map_err(|(f, r)| {
-        if e.fluid.viscosity == 0.0 {
-            (
-                f,
-                "must be positive: an inviscid fluid has no steady oscillatory response".into(),
-            )
-        } else {
-            (f, r)
-        }
-    })?;
+    polymer(&e.fluid, &e.solver)?;
+    if e.fluid.polymer.is_some() {
+        // η_s = 0 is the upper-convected Maxwell fluid: the polymer's implicit part still
+        // gives the viscous solve a positive viscosity.
+        non_negative("fluid.viscosity", e.fluid.viscosity)?;
+    } else {
+        positive("fluid.viscosity", e.fluid.viscosity).map_err(|(f, r)| {
+            if e.fluid.viscosity == 0.0 {
+                (
+                    f,
+                    "must be positive: an inviscid fluid has no steady oscillatory response".into(),
+                )
+            } else {
+                (f, r)
+            }
+        })?;
+    }
     if e.domain.length.len() != d {
         return refuse(
             "box.length",
@@ -219,7 +228,21 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
         .cloned()
         .fold(f64::INFINITY, f64::min);
     pif(&e.fluid.pif, support, box_min)?;
-    positive("saos.amplitude", e.saos.amplitude)?;
+    match &e.saos.amplitude {
+        AmplitudeSpec::One(a) => positive("saos.amplitude", *a)?,
+        AmplitudeSpec::PerOmega(v) => {
+            let n = e.saos.omega.values().len();
+            if v.len() != n {
+                return refuse(
+                    "saos.amplitude",
+                    format!("gives {} amplitudes for {n} frequencies: one per saos.omega, or a single number", v.len()),
+                );
+            }
+            for (k, &a) in v.iter().enumerate() {
+                positive(&format!("saos.amplitude[{k}]"), a)?;
+            }
+        }
+    }
     match &e.saos.omega {
         OmegaSpec::List(v) => {
             if v.is_empty() {
@@ -274,6 +297,10 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
     solver(&e.solver)?;
     positive("checks.g_loss_relative", e.checks.g_loss_relative)?;
     positive("checks.g_storage_relative", e.checks.g_storage_relative)?;
+    positive(
+        "checks.viscoelastic_relative",
+        e.checks.viscoelastic_relative,
+    )?;
     output(&e.output)?;
     threads(e.threads)?;
     let runs = concurrent(e.saos.omega.values().len(), e.threads);
@@ -316,6 +343,12 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     dimension(e.dimension)?;
     positive("fluid.density", e.fluid.density)?;
     non_negative("fluid.viscosity", e.fluid.viscosity)?;
+    if e.fluid.polymer.is_some() {
+        return refuse(
+            "fluid.polymer",
+            "is not supported in droplet scenes: a free surface needs the polymer stress to vanish on it (zero traction), which the Dirichlet pressure condition does not impose",
+        );
+    }
     match e.surface_tension {
         SurfaceTensionConfig::None => {}
         SurfaceTensionConfig::Csf { sigma, .. } => non_negative("surface_tension.sigma", sigma)?,
@@ -446,6 +479,29 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
         e.kernel.h_over_dx,
         concurrent(radii.len(), e.threads),
     )
+}
+
+/// The polymer block: λ > 0, η_p ≥ 0, and a solver that integrates it (its implicit part
+/// joins the Crank–Nicolson viscous solve with the Laplacian operator).
+fn polymer(fluid: &FluidConfig, s: &SolverSettings) -> Result<(), Refusal> {
+    let Some(p) = fluid.polymer else {
+        return Ok(());
+    };
+    positive("fluid.polymer.relaxation_time", p.relaxation_time)?;
+    non_negative("fluid.polymer.viscosity", p.viscosity)?;
+    if s.viscous_integration == ViscousIntegration::Explicit {
+        return refuse(
+            "solver.viscous_integration",
+            "a polymer's stress is advanced with the implicit viscous solve (no elastic-wave time-step limit): use \"implicit\" or \"auto\"",
+        );
+    }
+    if s.viscous_operator == ViscousOperator::Central {
+        return refuse(
+            "solver.viscous_operator",
+            "a polymer joins the implicit Laplacian viscous solve: use \"laplacian\" or \"auto\"",
+        );
+    }
+    Ok(())
 }
 
 /// The PIF block: S ≥ 0, φ > 0, 0 < x2 ≤ the kernel support and below half the box.

@@ -8,6 +8,7 @@ use super::free_surface::{self, FreeSurface};
 use super::kernel::WendlandC4;
 use super::neighbours::{build_pairs, Pairs};
 use super::operators;
+use super::polymer::{OldroydB, PolymerState};
 use super::ppe;
 use super::settings::SolverSettings;
 use super::shifting::{shift_vectors, ShiftInput, SurfaceBand};
@@ -105,6 +106,8 @@ pub struct Simulation<const D: usize> {
     pub(super) shepard: Vec<f64>,
     /// Free-surface flags of the last step (free-surface scenes only).
     pub(super) surface: Vec<bool>,
+    /// The polymer stress, in fluids that have a polymer.
+    pub(super) polymer: Option<PolymerState<D>>,
     pub(super) work: Work<D>,
 }
 
@@ -121,6 +124,7 @@ pub struct SimulationBuilder<const D: usize> {
     settings: SolverSettings,
     forces: Vec<Box<dyn ForceModel<D>>>,
     free_surface: Option<FreeSurface>,
+    polymer: Option<OldroydB>,
     speed_limit: f64,
 }
 
@@ -138,8 +142,15 @@ impl<const D: usize> SimulationBuilder<D> {
             settings: SolverSettings::default(),
             forces: Vec::new(),
             free_surface: None,
+            polymer: None,
             speed_limit: f64::INFINITY,
         }
+    }
+
+    /// An Oldroyd-B polymer in the solvent (`None`: a Newtonian fluid), at rest (τ = 0).
+    pub fn polymer(mut self, p: Option<OldroydB>) -> Self {
+        self.polymer = p;
+        self
     }
 
     /// Numerical settings (`auto` choices are resolved by `build`).
@@ -202,6 +213,7 @@ impl<const D: usize> SimulationBuilder<D> {
             free_surface: self.free_surface,
             shepard: Vec::new(),
             surface: Vec::new(),
+            polymer: self.polymer.map(|m| PolymerState::new(m, n)),
             work: Work::default(),
         }
     }
@@ -320,6 +332,11 @@ impl<const D: usize> Simulation<D> {
     /// PPE iterations summed over all steps.
     pub fn ppe_iterations_total(&self) -> usize {
         self.ppe_iterations_total
+    }
+
+    /// The polymer stress τ of every particle (pressure), in a fluid that has a polymer.
+    pub fn polymer_stress(&self) -> Option<&[SMatrix<f64, D, D>]> {
+        self.polymer.as_ref().map(|p| p.tau.as_slice())
     }
 
     /// Set the speed above which a step is declared runaway (length/time).
@@ -502,7 +519,26 @@ impl<const D: usize> Simulation<D> {
             );
         }
 
-        let viscous_iterations = self.predict(dt)?;
+        // The polymer's explicit force joins the others; its implicit part joins the viscosity.
+        let nu = match &mut self.polymer {
+            Some(p) => {
+                if self.free_surface.is_none() {
+                    operators::gradient_correction(&w.pairs, self.volume, &mut w.grad_corr);
+                }
+                let density = self.fluid.density;
+                p.begin(
+                    &w.pairs,
+                    self.volume,
+                    &w.grad_corr,
+                    &self.vel,
+                    (dt, density),
+                    &mut w.acc,
+                );
+                (self.fluid.viscosity + p.model.implicit_viscosity(dt)) / density
+            }
+            None => self.fluid.viscosity / self.fluid.density,
+        };
+        let viscous_iterations = self.predict(dt, nu)?;
         let t_predict = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
@@ -576,6 +612,9 @@ impl<const D: usize> Simulation<D> {
             .par_iter_mut()
             .zip(&w.grad_p)
             .for_each(|(u, g)| *u -= g * dt);
+        if let Some(p) = &mut self.polymer {
+            p.end(&w.pairs, self.volume, &w.grad_corr, &w.ustar, dt);
+        }
 
         w.shift.clear();
         w.shift.resize(n, Vect::<D>::zeros());

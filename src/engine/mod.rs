@@ -13,6 +13,7 @@ pub mod kernel;
 pub mod linear_solve;
 pub mod neighbours;
 pub mod operators;
+pub mod polymer;
 pub mod ppe;
 mod predictor;
 pub mod settings;

@@ -185,3 +185,45 @@ pub fn corrected_pressure_gradient<const D: usize>(
         *g = correction[i] * s * scale;
     });
 }
+
+/// Corrected velocity gradient L_ab = ∂u_a/∂x_b (1/time): Σ_j V (u_j − u_i) ⊗ (L_i ∇_i W_ij),
+/// exact for linear fields wherever the correction is (the raw gradient's lattice gain is −1.6%
+/// at h = 1.3 L0).
+pub fn corrected_velocity_gradient<const D: usize>(
+    pairs: &Pairs<D>,
+    volume: f64,
+    correction: &[SMatrix<f64, D, D>],
+    u: &[Vect<D>],
+    out: &mut [SMatrix<f64, D, D>],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, g)| {
+        let mut s = SMatrix::<f64, D, D>::zeros();
+        for a in pairs.range(i) {
+            s += (u[pairs.j[a] as usize] - u[i]) * (correction[i] * pairs.grad[a]).transpose();
+        }
+        *g = s * volume;
+    });
+}
+
+/// Divergence of a symmetric tensor field, (∇·τ)_a = ∂τ_ab/∂x_b (tensor units/length), in the
+/// conservative pair form Σ_j V (τ_i + τ_j)·∇̃_ij with the symmetrised corrected kernel gradient
+/// ∇̃_ij = ½(L_i + L_j) ∇_i W_ij: antisymmetric in the pair, so the forces it makes keep the
+/// total momentum, and exact for linear τ where the correction is uniform (a lattice, sheared
+/// or not).
+pub fn tensor_divergence<const D: usize>(
+    pairs: &Pairs<D>,
+    volume: f64,
+    correction: &[SMatrix<f64, D, D>],
+    tau: &[SMatrix<f64, D, D>],
+    out: &mut [Vect<D>],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, d)| {
+        let mut s = Vect::<D>::zeros();
+        for a in pairs.range(i) {
+            let j = pairs.j[a] as usize;
+            let g = (correction[i] + correction[j]) * pairs.grad[a] * 0.5;
+            s += (tau[i] + tau[j]) * g;
+        }
+        *d = s * volume;
+    });
+}

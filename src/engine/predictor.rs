@@ -10,10 +10,11 @@ use super::settings::{ViscousIntegration, ViscousOperator};
 use super::sparse::SymOp;
 
 impl<const D: usize> Simulation<D> {
-    /// Predictor u* = u^n + Δt (ν∇²u + a), second order in time; returns viscous CG iterations.
-    pub(super) fn predict(&mut self, dt: f64) -> Result<usize, Breakdown> {
+    /// Predictor u* = u^n + Δt (ν∇²u + a) with kinematic viscosity `nu` (length²/time; the
+    /// fluid's, plus a polymer's implicit part), second order in time; returns viscous CG
+    /// iterations.
+    pub(super) fn predict(&mut self, dt: f64, nu: f64) -> Result<usize, Breakdown> {
         let n = self.len();
-        let nu = self.fluid.viscosity / self.fluid.density;
         let w = &mut self.work;
         let op = SymOp {
             pattern: &w.pattern,

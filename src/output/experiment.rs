@@ -52,7 +52,7 @@ pub fn write_plots(exp: &Experiment, outcome: &Outcome, dir: &Path) -> Result<()
 /// The summary of an outcome of the experiment read from `file`.
 pub fn summary(exp: &Experiment, file: &str, outcome: &Outcome) -> Summary {
     let details = match outcome {
-        Outcome::Saos { .. } => Details::Saos,
+        Outcome::Saos { maxwell, .. } => Details::Saos { maxwell: *maxwell },
         Outcome::StaticDroplet { fit, .. } => Details::StaticDroplet { fit: *fit },
         Outcome::OscillatingDroplet { .. } => Details::OscillatingDroplet,
         Outcome::TaylorGreen { .. } => Details::TaylorGreen,

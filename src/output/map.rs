@@ -118,6 +118,9 @@ fn map_row(r: &crate::studies::map::MapRow) -> Row {
         ("tan_delta", opt(r.tan_delta)),
         ("mu_eff", opt(r.mu_eff)),
         ("i3_over_i1", opt(r.i3_over_i1)),
+        ("maxwell_G", opt(r.maxwell_modulus)),
+        ("maxwell_lambda", opt(r.maxwell_relaxation_time)),
+        ("maxwell_eta_s", opt(r.maxwell_solvent_viscosity)),
         ("sigma", opt(r.sigma)),
         ("p_offset", opt(r.p_offset)),
         ("p_virial", opt(r.p_virial)),
@@ -144,14 +147,17 @@ pub fn write_assembled(dir: &Path, record: &MapRecord, a: &Assembled) -> Result<
     let point_rows: Vec<Row> = a
         .points
         .iter()
-        .map(|(i, p, v)| {
+        .map(|p| {
             row(vec![
-                ("point", Value::from(*i)),
-                (px, p[0].into()),
-                (py, p[1].into()),
-                ("mu_eff", opt(v[0])),
-                ("G_storage_lowest_omega", opt(v[1])),
-                ("sigma", opt(v[2])),
+                ("point", Value::from(p.index)),
+                (px, p.params[0].into()),
+                (py, p.params[1].into()),
+                ("mu_eff", opt(p.values[0])),
+                ("G_storage_lowest_omega", opt(p.values[1])),
+                ("sigma", opt(p.values[2])),
+                ("maxwell_G", opt(p.maxwell[0])),
+                ("maxwell_lambda", opt(p.maxwell[1])),
+                ("maxwell_eta_s", opt(p.maxwell[2])),
             ])
         })
         .collect();

@@ -35,10 +35,28 @@ pub fn table_row(exp: &SaosExperiment, r: &SaosRun, m: &Measured, verdict: Verdi
         ("i3_over_i1", opt(m.i3_over_i1)),
         ("G_storage_se", opt(m.standard_errors.map(|s| s.0))),
         ("G_loss_se", opt(m.standard_errors.map(|s| s.1))),
+        (
+            "reference",
+            m.reference
+                .map_or("none", |r| match r.model {
+                    saos::Model::Newtonian => "newtonian",
+                    saos::Model::OldroydB => "oldroyd_b",
+                })
+                .into(),
+        ),
         ("G_storage_ref", opt(m.reference.map(|r| r.g_storage))),
         ("G_loss_ref", opt(m.reference.map(|r| r.g_loss))),
+        (
+            "tan_delta_ref",
+            opt(m.reference.map(|r| r.g_loss / r.g_storage)),
+        ),
         ("G_storage_rel_error", opt(m.g_storage_rel_error)),
         ("G_loss_rel_error", opt(m.g_loss_rel_error)),
+        ("tan_delta_rel_error", opt(m.tan_delta_rel_error)),
+        (
+            "lambda_omega",
+            opt(m.reference.and_then(|r| r.lambda_omega)),
+        ),
         ("check", check.into()),
         ("inertia_ratio", opt(md.map(|m| m.inertia_ratio))),
         ("rho_omega_over_mu_l2", viscous_ratio.into()),
@@ -78,7 +96,8 @@ pub fn write_run(r: &SaosRun, dir: &Path) -> Result<()> {
     write_series(&f, ["t", "V"], &r.t, &r.v).with_context(|| format!("writing {}", f.display()))
 }
 
-/// `moduli.svg/png`: G″ and |G′| against ω with the reference (G″ = μω for a Newtonian fluid).
+/// `moduli.svg/png`: G′, G″ and tan δ against ω, log–log, measured against the fluid's
+/// theory curves (Newtonian: G″ = μω; Oldroyd-B: both moduli and tan δ).
 pub fn write_plot(exp: &SaosExperiment, runs: &[(SaosRun, Measured)], dir: &Path) -> Result<()> {
     let ok: Vec<(f64, rheo_analysis::moduli::Moduli)> = runs
         .iter()
@@ -88,55 +107,77 @@ pub fn write_plot(exp: &SaosExperiment, runs: &[(SaosRun, Measured)], dir: &Path
         (a.min(r.omega), b.max(r.omega))
     });
     let (w_lo, w_hi) = if w_hi > w_lo {
-        (w_lo, w_hi)
+        (w_lo / 1.5, w_hi * 1.5)
     } else {
         (w_lo / 2.0, w_hi * 2.0)
     };
+    let curve = |f: &dyn Fn(saos::Reference) -> f64| -> Vec<(f64, f64)> {
+        (0..=60)
+            .filter_map(|k| {
+                let w = w_lo * (w_hi / w_lo).powf(k as f64 / 60.0);
+                saos::reference(exp, w)
+                    .map(|r| (w, f(r)))
+                    .filter(|p| p.1 > 0.0)
+            })
+            .collect()
+    };
+    let oldroyd = exp.fluid.polymer.is_some() && exp.fluid.pif.is_none();
+    let line = |label: &str, points: Vec<(f64, f64)>, colour: usize| Series {
+        label: label.into(),
+        points,
+        line: true,
+        colour,
+    };
+    let dots = |label: &str, points: Vec<(f64, f64)>, colour: usize| Series {
+        label: label.into(),
+        points,
+        line: false,
+        colour,
+    };
     let mut series = Vec::new();
     if exp.fluid.pif.is_none() {
-        series.push(Series {
-            label: "G″ theory = μω".into(),
-            points: (0..=40)
-                .map(|k| {
-                    let w = w_lo * (w_hi / w_lo).powf(k as f64 / 40.0);
-                    (w, exp.fluid.viscosity * w)
-                })
-                .collect(),
-            line: true,
-            colour: 0,
-        });
+        series.push(line("G″ theory", curve(&|r| r.g_loss), 0));
     }
-    series.push(Series {
-        label: "G″ measured".into(),
-        points: ok.iter().map(|(w, m)| (*w, m.g_loss)).collect(),
-        line: false,
-        colour: 0,
-    });
-    series.push(Series {
-        label: if exp.fluid.pif.is_none() {
-            "|G′| measured (theory: G′ = 0)".into()
+    if oldroyd {
+        series.push(line("G′ theory (Oldroyd-B)", curve(&|r| r.g_storage), 1));
+        series.push(line("tan δ theory", curve(&|r| r.g_loss / r.g_storage), 2));
+    }
+    series.push(dots(
+        "G″ measured",
+        ok.iter().map(|(w, m)| (*w, m.g_loss)).collect(),
+        0,
+    ));
+    series.push(dots(
+        if oldroyd || exp.fluid.pif.is_some() {
+            "G′ measured"
         } else {
-            "|G′| measured".into()
+            "|G′| measured (theory: G′ = 0)"
         },
-        points: ok.iter().map(|(w, m)| (*w, m.g_storage.abs())).collect(),
-        line: false,
-        colour: 1,
-    });
-    let title = if exp.fluid.pif.is_none() {
-        format!(
-            "{}: SAOS moduli (Newtonian μ = {})",
-            exp.name, exp.fluid.viscosity
-        )
-    } else {
-        format!(
-            "{}: SAOS moduli (PIF fluid, solvent μ = {})",
-            exp.name, exp.fluid.viscosity
-        )
+        ok.iter().map(|(w, m)| (*w, m.g_storage.abs())).collect(),
+        1,
+    ));
+    if oldroyd || exp.fluid.pif.is_some() {
+        series.push(dots(
+            "tan δ measured (dimensionless)",
+            ok.iter()
+                .filter(|(_, m)| m.tan_delta > 0.0)
+                .map(|(w, m)| (*w, m.tan_delta))
+                .collect(),
+            2,
+        ));
+    }
+    let fluid = match (&exp.fluid.polymer, &exp.fluid.pif) {
+        (_, Some(_)) => format!("PIF fluid, solvent μ = {}", exp.fluid.viscosity),
+        (Some(p), None) => format!(
+            "Oldroyd-B: η_s = {}, η_p = {}, λ = {}",
+            exp.fluid.viscosity, p.viscosity, p.relaxation_time
+        ),
+        (None, None) => format!("Newtonian μ = {}", exp.fluid.viscosity),
     };
     let chart = LogLogChart {
-        title,
+        title: format!("{}: SAOS moduli ({fluid})", exp.name),
         x_label: "angular frequency ω (rad/s)".into(),
-        y_label: "modulus (Pa)".into(),
+        y_label: "modulus (Pa); tan δ".into(),
         series,
     };
     write_loglog(&chart, &dir.join("moduli")).map_err(plot_error)

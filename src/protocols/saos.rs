@@ -17,7 +17,10 @@ use crate::results::{Check, Cost};
 use crate::scenes::lattice::lattice;
 use rheo_analysis::fourier::{least_squares, Amplitudes};
 use rheo_analysis::harmonics::third_harmonic_ratio;
-use rheo_analysis::moduli::{moduli, standard_errors, Moduli, SaosSetup};
+use rheo_analysis::maxwell::{fit_maxwell, MaxwellFit};
+use rheo_analysis::moduli::{
+    maxwell_moduli, moduli, slowest_decay_rate, standard_errors, Moduli, SaosSetup,
+};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -49,6 +52,16 @@ pub struct SaosRun {
     pub cost: Cost,
 }
 
+/// Which analytic fluid a reference belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Model {
+    /// G′ = 0, G″ = μω.
+    Newtonian,
+    /// G′ = η_p λω²/(1 + λ²ω²), G″ = η_s ω + η_p ω/(1 + λ²ω²).
+    OldroydB,
+}
+
 /// The reference moduli of the fluid at one frequency, where theory gives them.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Reference {
@@ -56,12 +69,31 @@ pub struct Reference {
     pub g_storage: f64,
     /// G″ (pressure).
     pub g_loss: f64,
+    /// The fluid it is the exact answer for.
+    pub model: Model,
+    /// λω, for Oldroyd-B (dimensionless).
+    pub lambda_omega: Option<f64>,
+    /// Inertia ratio (ρω²/l²)/|G*_ref| (dimensionless).
+    pub inertia_ratio: f64,
 }
 
 impl Reference {
     /// |G*| (pressure).
     pub fn magnitude(&self) -> f64 {
         self.g_storage.hypot(self.g_loss)
+    }
+
+    /// Where the checks hold it to its tolerance: always for a Newtonian fluid; for Oldroyd-B
+    /// where 0.1 ≤ λω ≤ 10 and the inertia ratio is at most 1 (beyond, G′ is a small difference
+    /// of large terms, or the polymer barely shows: the figures are reported, not held).
+    pub fn held(&self) -> bool {
+        match self.model {
+            Model::Newtonian => true,
+            Model::OldroydB => {
+                let x = self.lambda_omega.unwrap_or(0.0);
+                (0.1..=10.0).contains(&x) && self.inertia_ratio <= 1.0
+            }
+        }
     }
 }
 
@@ -74,19 +106,34 @@ pub struct Measured {
     pub standard_errors: Option<(f64, f64)>,
     /// I3/I1 of V(t).
     pub i3_over_i1: Option<f64>,
-    /// The reference moduli: a Newtonian fluid's (0, μω); none for a PIF fluid.
+    /// The reference moduli: a Newtonian or Oldroyd-B fluid's; none for a PIF fluid.
     pub reference: Option<Reference>,
     /// G″/G″_ref − 1.
     pub g_loss_rel_error: Option<f64>,
-    /// (G′ − G′_ref)/|G*_ref|.
+    /// Newtonian: (G′ − 0)/|G*_ref|; Oldroyd-B: G′/G′_ref − 1.
     pub g_storage_rel_error: Option<f64>,
+    /// tan δ / tan δ_ref − 1 (Oldroyd-B).
+    pub tan_delta_rel_error: Option<f64>,
+}
+
+/// A at frequency `omega` (force per unit volume): the sweep's one amplitude, or its entry for
+/// this ω.
+pub fn amplitude(exp: &SaosExperiment, omega: f64) -> f64 {
+    let k = exp
+        .saos
+        .omega
+        .values()
+        .iter()
+        .position(|&w| w == omega)
+        .unwrap_or(0);
+    exp.saos.amplitude.at(k)
 }
 
 /// The forcing and box of `exp` at `omega`, for the analysis.
 pub fn setup(exp: &SaosExperiment, omega: f64) -> SaosSetup {
     SaosSetup {
         density: exp.fluid.density,
-        amplitude: exp.saos.amplitude,
+        amplitude: amplitude(exp, omega),
         wavenumber: wavenumber(exp),
         omega,
     }
@@ -97,12 +144,34 @@ pub fn wavenumber(exp: &SaosExperiment) -> f64 {
     2.0 * PI / exp.domain.length[1]
 }
 
-/// The reference moduli of the fluid at `omega`: G′ = 0, G″ = μω when it is Newtonian by
-/// construction (no pair force); none otherwise.
+/// The reference moduli of the fluid at `omega`: a Newtonian fluid's G′ = 0, G″ = μω, or an
+/// Oldroyd-B fluid's (`maxwell_moduli` with G = η_p/λ); none with a pair force.
 pub fn reference(exp: &SaosExperiment, omega: f64) -> Option<Reference> {
-    exp.fluid.pif.is_none().then_some(Reference {
-        g_storage: 0.0,
-        g_loss: exp.fluid.viscosity * omega,
+    if exp.fluid.pif.is_some() {
+        return None;
+    }
+    let eta_s = exp.fluid.viscosity;
+    let l = wavenumber(exp);
+    let inertia = exp.fluid.density * omega * omega / (l * l);
+    Some(match exp.fluid.polymer {
+        None => Reference {
+            g_storage: 0.0,
+            g_loss: eta_s * omega,
+            model: Model::Newtonian,
+            lambda_omega: None,
+            inertia_ratio: inertia / (eta_s * omega),
+        },
+        Some(p) => {
+            let lam = p.relaxation_time;
+            let (g1, g2) = maxwell_moduli(p.viscosity / lam, lam, eta_s, omega);
+            Reference {
+                g_storage: g1,
+                g_loss: g2,
+                model: Model::OldroydB,
+                lambda_omega: Some(lam * omega),
+                inertia_ratio: inertia / g1.hypot(g2),
+            }
+        }
     })
 }
 
@@ -111,10 +180,15 @@ pub fn measure(exp: &SaosExperiment, run: &SaosRun) -> Measured {
     let s = setup(exp, run.omega);
     let m = run.amplitudes.map(|a| moduli(&s, &a));
     let reference = reference(exp, run.omega);
-    let g_loss_rel_error = m.zip(reference).map(|(m, r)| m.g_loss / r.g_loss - 1.0);
-    let g_storage_rel_error = m
-        .zip(reference)
-        .map(|(m, r)| (m.g_storage - r.g_storage) / r.magnitude());
+    let both = m.zip(reference);
+    let g_loss_rel_error = both.map(|(m, r)| m.g_loss / r.g_loss - 1.0);
+    let g_storage_rel_error = both.map(|(m, r)| match r.model {
+        Model::Newtonian => (m.g_storage - r.g_storage) / r.magnitude(),
+        Model::OldroydB => m.g_storage / r.g_storage - 1.0,
+    });
+    let tan_delta_rel_error = both
+        .filter(|(_, r)| r.model == Model::OldroydB)
+        .map(|(m, r)| m.tan_delta / (r.g_loss / r.g_storage) - 1.0);
     let i3_over_i1 = if run.uniform_sampling && run.failure.is_none() {
         third_harmonic_ratio(&run.v, exp.saos.periods)
     } else {
@@ -127,60 +201,116 @@ pub fn measure(exp: &SaosExperiment, run: &SaosRun) -> Measured {
         reference,
         g_loss_rel_error,
         g_storage_rel_error,
+        tan_delta_rel_error,
     }
 }
 
-/// The checks of a sweep, one group per frequency: G″ and G′ against the reference; where the
-/// fluid has none, the measured moduli as unreferenced rows, or the run's stop.
+/// The single-mode Maxwell fit (G, λ, η_s with standard errors) to the moduli of the runs that
+/// finished: a Newtonian fluid gives G → 0, an Oldroyd-B fluid its own parameters.
+pub fn maxwell_fit(runs: &[(SaosRun, Measured)]) -> Option<MaxwellFit> {
+    let ok: Vec<(f64, Moduli)> = runs
+        .iter()
+        .filter(|(r, _)| r.failure.is_none())
+        .filter_map(|(r, m)| m.moduli.map(|md| (r.omega, md)))
+        .collect();
+    fit_maxwell(
+        &ok.iter().map(|x| x.0).collect::<Vec<_>>(),
+        &ok.iter().map(|x| x.1.g_storage).collect::<Vec<_>>(),
+        &ok.iter().map(|x| x.1.g_loss).collect::<Vec<_>>(),
+    )
+}
+
+/// The checks of a sweep, one group per frequency: the moduli against the reference (G″ and
+/// G′ = 0 for a Newtonian fluid; G′, G″ and tan δ for Oldroyd-B, held where the reference is
+/// well conditioned and reported beyond); where the fluid has none, the measured moduli as
+/// unreferenced rows, or the run's stop.
 pub fn checks(exp: &SaosExperiment, runs: &[(SaosRun, Measured)]) -> Vec<Vec<Check>> {
     runs.iter().map(|(r, m)| run_checks(exp, r, m)).collect()
 }
 
 fn run_checks(exp: &SaosExperiment, r: &SaosRun, m: &Measured) -> Vec<Check> {
-    let mut out = Vec::new();
-    {
-        let w = r.omega;
-        match (m.reference, &r.failure) {
-            (Some(rf), failure) => {
-                let mut loss = Check::from_error(
-                    format!("G'' = mu*omega at omega = {w}"),
-                    m.moduli.map(|m| m.g_loss),
-                    Some(rf.g_loss),
-                    m.g_loss_rel_error,
-                    exp.checks.g_loss_relative,
-                );
-                let mut storage = Check::from_error(
+    let w = r.omega;
+    let md = m.moduli;
+    let stopped = |c: Check| match &r.failure {
+        Some(f) => c.with_note(format!("the run stopped: {f}")),
+        None => c,
+    };
+    match (m.reference, &r.failure) {
+        (Some(rf), _) if rf.model == Model::Newtonian => vec![
+            stopped(Check::from_error(
+                format!("G'' = mu*omega at omega = {w}"),
+                md.map(|m| m.g_loss),
+                Some(rf.g_loss),
+                m.g_loss_rel_error,
+                exp.checks.g_loss_relative,
+            )),
+            stopped(
+                Check::from_error(
                     format!("G' = 0 at omega = {w}"),
-                    m.moduli.map(|m| m.g_storage),
+                    md.map(|m| m.g_storage),
                     Some(rf.g_storage),
                     m.g_storage_rel_error,
                     exp.checks.g_storage_relative,
                 )
-                .with_note("error is G'/|G*_ref|");
-                if let Some(f) = failure {
-                    loss = loss.with_note(format!("the run stopped: {f}"));
-                    storage = storage.with_note(format!("the run stopped: {f}"));
-                }
-                out.push(loss);
-                out.push(storage);
-            }
-            (None, Some(f)) => out.push(Check::stopped(format!("SAOS run at omega = {w}"), f)),
-            (None, None) => {
-                let why = "a PIF fluid has no analytic SAOS reference";
-                out.push(Check::unreferenced(
-                    format!("G'' at omega = {w}"),
-                    m.moduli.map(|m| m.g_loss),
-                    why,
-                ));
-                out.push(Check::unreferenced(
-                    format!("G' at omega = {w}"),
-                    m.moduli.map(|m| m.g_storage),
-                    why,
-                ));
-            }
+                .with_note("error is G'/|G*_ref|"),
+            ),
+        ],
+        (Some(rf), _) => {
+            let tol = exp.checks.viscoelastic_relative;
+            let rows = [
+                (
+                    "G'",
+                    md.map(|m| m.g_storage),
+                    rf.g_storage,
+                    m.g_storage_rel_error,
+                    tol,
+                ),
+                (
+                    "G''",
+                    md.map(|m| m.g_loss),
+                    rf.g_loss,
+                    m.g_loss_rel_error,
+                    tol,
+                ),
+                // A ratio's relative error is at most the sum of its parts'.
+                (
+                    "tan delta",
+                    md.map(|m| m.tan_delta),
+                    rf.g_loss / rf.g_storage,
+                    m.tan_delta_rel_error,
+                    2.0 * tol,
+                ),
+            ];
+            rows.into_iter()
+                .map(|(name, measured, reference, error, tol)| {
+                    let check = format!("{name} = Oldroyd-B at omega = {w}");
+                    if rf.held() {
+                        stopped(Check::from_error(check, measured, Some(reference), error, tol))
+                    } else {
+                        Check::reported(
+                            check,
+                            measured,
+                            reference,
+                            error,
+                            format!(
+                                "reported, not held: lambda*omega = {:.3}, inertia ratio {:.3} (held for 0.1 <= lambda*omega <= 10 and a ratio <= 1)",
+                                rf.lambda_omega.unwrap_or(f64::NAN),
+                                rf.inertia_ratio
+                            ),
+                        )
+                    }
+                })
+                .collect()
+        }
+        (None, Some(f)) => vec![Check::stopped(format!("SAOS run at omega = {w}"), f)],
+        (None, None) => {
+            let why = "a PIF fluid has no analytic SAOS reference";
+            vec![
+                Check::unreferenced(format!("G'' at omega = {w}"), md.map(|m| m.g_loss), why),
+                Check::unreferenced(format!("G' at omega = {w}"), md.map(|m| m.g_storage), why),
+            ]
         }
     }
-    out
 }
 
 /// Build the SAOS simulation of `exp` at frequency `omega`, at rest on its lattice.
@@ -190,7 +320,7 @@ pub fn build<const D: usize>(exp: &SaosExperiment, omega: f64) -> Simulation<D> 
     let counts: [usize; D] = std::array::from_fn(|k| exp.domain.particles[k]);
     let (pos, l0) = lattice(&domain, counts);
     let force = OscillatoryShearForce {
-        amplitude: exp.saos.amplitude,
+        amplitude: amplitude(exp, omega),
         wavenumber: wavenumber(exp),
         omega,
     };
@@ -205,8 +335,9 @@ pub fn build<const D: usize>(exp: &SaosExperiment, omega: f64) -> Simulation<D> 
     )
     .settings(exp.solver.clone())
     .forces(forces)
+    .polymer(exp.fluid.oldroyd_b())
     // A response faster than 1000× the inertial bound A/(ρω) is no longer physics.
-    .speed_limit(1e3 * exp.saos.amplitude / (exp.fluid.density * omega))
+    .speed_limit(1e3 * amplitude(exp, omega) / (exp.fluid.density * omega))
     .build()
 }
 
@@ -221,6 +352,33 @@ pub fn projected_amplitude<const D: usize>(sim: &Simulation<D>, wavenumber: f64)
             (a + u[0] * s, b + s * s)
         });
     num / den
+}
+
+/// Periods that eight slowest decay times of the fluid's free modes span at `omega` (0 without
+/// a model: a PIF fluid relies on the steady test alone).
+pub fn settling_periods(exp: &SaosExperiment, omega: f64) -> usize {
+    if exp.fluid.pif.is_some() {
+        return 0;
+    }
+    let (eta_p, lam) = exp
+        .fluid
+        .polymer
+        .map_or((0.0, 0.0), |p| (p.viscosity, p.relaxation_time));
+    let rate = slowest_decay_rate(
+        exp.fluid.density,
+        exp.fluid.viscosity,
+        eta_p,
+        lam,
+        wavenumber(exp),
+    );
+    if !rate.is_finite() || rate <= 0.0 {
+        return 0;
+    }
+    // e^−8 = 3e-4 of the start-up transient is left: below what the operators' 0.5–1% errors
+    // allow to see (six decay times left 0.25%, a quarter of the 1% budget).
+    let periods = 8.0 / rate * omega / (2.0 * PI);
+    // Capped so an absurd rate cannot turn into an endless wait (max_transient_periods rules).
+    periods.ceil().min(1e6) as usize
 }
 
 /// A whole number of steps to the end of a period. With an adaptive step, a flow that outgrew
@@ -279,7 +437,13 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, ctx: &RunContext<'_
         }
     };
     // Before the flow exists, bound its speed by the inertial response A/(ρω).
-    let mut u_est = cfg.amplitude / (exp.fluid.density * omega);
+    let mut u_est = amplitude(exp, omega) / (exp.fluid.density * omega);
+    // The fluid's own free modes must have died before a period counts: at least eight times
+    // the slowest decay time where the fluid's model gives it (physics.md), whatever the
+    // tolerance test says of two nearly equal periods.
+    let min_transient = settling_periods(exp, omega)
+        .min(cfg.max_transient_periods)
+        .max(cfg.transient_periods);
     let mut previous: Option<Amplitudes> = None;
     let mut measuring = false;
     let mut measured_steps: Option<usize> = None;
@@ -360,7 +524,7 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, ctx: &RunContext<'_
             previous = Some(fit);
             // Validation keeps transient_periods ≥ 1: the first period's fit is what the
             // second is compared with.
-            if k >= cfg.transient_periods && (settled || k >= cfg.max_transient_periods) {
+            if k >= min_transient && (settled || k >= cfg.max_transient_periods) {
                 measuring = true;
                 out.steady = settled;
                 out.transient_periods = k;

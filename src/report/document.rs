@@ -104,6 +104,20 @@ fn entry_blocks(e: &Entry, out: &mut Vec<Block>) {
     if let Some(f) = &s.finding {
         out.push(Block::Text(format!("Finding: {f}")));
     }
+    if let Details::Saos { maxwell: Some(m) } = &s.details {
+        let se = |x: Option<f64>| x.map_or(String::new(), |v| format!(" ± {}", number(v)));
+        out.push(Block::Text(format!(
+            "Single-mode Maxwell fit: G = {}{}, λ = {}{}, η_s = {}{} (rms relative residual {} over {} frequencies).",
+            number(m.modulus),
+            se(m.modulus_se),
+            number(m.relaxation_time),
+            se(m.relaxation_time_se),
+            number(m.solvent_viscosity),
+            se(m.solvent_viscosity_se),
+            number(m.rms_relative_residual),
+            m.points
+        )));
+    }
     if e.checks().is_empty() {
         out.push(Block::Text(
             "No check against theory applies to this experiment (no analytic reference for its settings)."

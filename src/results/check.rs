@@ -163,6 +163,22 @@ impl Check {
         Self::judged(check, measured, Verdict::NoReference, note)
     }
 
+    /// A measured value beside a reference that does not hold for it here: shown with its
+    /// error, not judged (`why` says why the reference is out of its range).
+    pub fn reported(
+        check: impl Into<String>,
+        measured: Option<f64>,
+        reference: f64,
+        error: Option<f64>,
+        why: impl Into<String>,
+    ) -> Self {
+        Self {
+            reference: Some(reference),
+            error: error.filter(|e| e.is_finite()),
+            ..Self::judged(check, measured, Verdict::NoReference, why)
+        }
+    }
+
     /// A run that stopped before it measured anything: a failure carrying its diagnostic.
     pub fn stopped(check: impl Into<String>, diagnostic: &str) -> Self {
         Self::holds(check, None, false, format!("the run stopped: {diagnostic}"))

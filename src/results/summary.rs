@@ -56,7 +56,11 @@ pub struct InverseRadiusFit {
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Details {
     /// A SAOS frequency sweep.
-    Saos,
+    Saos {
+        /// The single-mode Maxwell fit to its moduli.
+        #[serde(default)]
+        maxwell: Option<rheo_analysis::maxwell::MaxwellFit>,
+    },
     /// Static drops at one or several radii.
     StaticDroplet {
         /// The 1/R fit over the radii that ran.
@@ -97,7 +101,7 @@ impl Details {
     /// The kind's name (`saos`, `static_droplet`, …).
     pub fn kind(&self) -> &'static str {
         match self {
-            Self::Saos => "saos",
+            Self::Saos { .. } => "saos",
             Self::StaticDroplet { .. } => "static_droplet",
             Self::OscillatingDroplet => "oscillating_droplet",
             Self::TaylorGreen => "taylor_green",

@@ -39,16 +39,21 @@ pub struct BenchCase {
 }
 
 /// The SAOS bench scene: the bundled Newtonian box at `n`×`n` particles, ω = 10, with the
-/// preconditioner and its refresh period; refused like any experiment file (`source` names
-/// the flags it came from).
+/// preconditioner and its refresh period, and with `polymer` the bundled Oldroyd-B fluid
+/// (η_s 0.1, η_p 0.4, λ 0.25); refused like any experiment file (`source` names the flags it
+/// came from).
 pub fn saos_experiment(
     n: usize,
-    preconditioner: Preconditioner,
-    refresh: usize,
+    (preconditioner, refresh): (Preconditioner, usize),
+    polymer: bool,
     source: &str,
 ) -> Result<SaosExperiment, ConfigError> {
+    let mut fluid = json!({"density": 1.0, "viscosity": 0.1});
+    if polymer {
+        fluid["polymer"] = json!({"viscosity": 0.4, "relaxation_time": 0.25});
+    }
     let value = json!({
-        "name": "bench", "dimension": 2, "fluid": {"density": 1.0, "viscosity": 0.1},
+        "name": "bench", "dimension": 2, "fluid": fluid,
         "box": {"length": [1.0, 1.0], "particles": [n, n]},
         "saos": {"amplitude": 0.5, "omega": [10.0], "periods": 1, "transient_periods": 1},
         "solver": {"preconditioner": preconditioner, "preconditioner_refresh": refresh},
@@ -108,12 +113,17 @@ pub fn measure_saos(
 ) -> anyhow::Result<BenchCase> {
     let omega = 10.0;
     let dt = 2.0 * std::f64::consts::PI / omega / exp.saos.min_steps_per_period as f64;
+    let scene = if exp.fluid.polymer.is_some() {
+        "saos, Oldroyd-B"
+    } else {
+        "saos"
+    };
     pool(Some(threads))?.install(|| {
         time(
             saos::build::<2>(exp, omega),
             dt,
             steps,
-            "saos".into(),
+            scene.into(),
             threads,
         )
     })

@@ -185,7 +185,7 @@ pub fn run_case(case: &StabilityCase, exp: &Experiment, ctx: &RunContext<'_>) ->
         Experiment::Saos(e) => {
             let w = e.saos.omega.values()[0];
             // Before the flow exists, bound its speed by the inertial response A/(ρω).
-            let u = e.saos.amplitude / (e.fluid.density * w);
+            let u = saos::amplitude(e, w) / (e.fluid.density * w);
             // The protocol's fewest steps per period still hold.
             let per_period = 2.0 * std::f64::consts::PI / w / e.saos.min_steps_per_period as f64;
             match e.dimension {

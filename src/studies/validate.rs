@@ -5,9 +5,10 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 13] = [
+pub const BUNDLED: [(&str, &str); 20] = [
     ("sweep", "experiments/saos.json"),
     ("sweep", "experiments/saos_3d.json"),
+    ("sweep", "experiments/saos_oldroyd_b.json"),
     ("droplet", "experiments/droplet_static.json"),
     ("droplet", "experiments/droplet_static_3d.json"),
     ("oscillate", "experiments/droplet_oscillating.json"),
@@ -15,8 +16,16 @@ pub const BUNDLED: [(&str, &str); 13] = [
     ("oscillate", "experiments/droplet_oscillating_3d.json"),
     ("taylor-green", "experiments/taylor_green.json"),
     ("converge", "experiments/convergence.json"),
+    ("converge", "experiments/convergence_oldroyd_b.json"),
     ("stability", "experiments/stability.json"),
     ("map", "experiments/pif_map.json"),
+    // Is PIF's G′ a material property? The map's S and x2 at three resolutions and three
+    // shifting coefficients.
+    ("sweep", "experiments/pif_elasticity_L32.json"),
+    ("sweep", "experiments/pif_elasticity_L48.json"),
+    ("sweep", "experiments/pif_elasticity_L64.json"),
+    ("sweep", "experiments/pif_elasticity_L48_shift1.json"),
+    ("sweep", "experiments/pif_elasticity_L48_shift4.json"),
     ("tune", "experiments/pif_tune.json"),
     ("bench", ""),
 ];

@@ -23,6 +23,19 @@ pub struct Plane {
     pub sigma: Grid,
 }
 
+/// A point's values on its plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointLine {
+    /// Point index.
+    pub index: usize,
+    /// The two plane parameters' values.
+    pub params: [f64; 2],
+    /// μ_eff and G′ at the lowest ω, and σ.
+    pub values: [Option<f64>; 3],
+    /// The Maxwell fit over the point's frequencies: G, λ, η_s.
+    pub maxwell: [Option<f64>; 3],
+}
+
 /// The Jacobian at one interior point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sensitivity {
@@ -43,8 +56,8 @@ pub struct Assembled {
     pub rows: Vec<MapRow>,
     /// One per plane.
     pub planes: Vec<Plane>,
-    /// (point index, parameter values on the plane, μ_eff, G′, σ) per point.
-    pub points: Vec<(usize, [f64; 2], [Option<f64>; 3])>,
+    /// One line per point.
+    pub points: Vec<PointLine>,
     /// Interior points with a Jacobian.
     pub jacobian: Vec<Sensitivity>,
     /// The sentence naming where μ_eff and σ can be set independently.
@@ -157,7 +170,17 @@ pub fn assemble(map: &PifMap, recs: &[PointRecord]) -> Assembled {
             for ix in 0..nx {
                 if let Some(r) = at(ix, iy) {
                     let (m, g, s) = point_values(&r.rows);
-                    points.push((r.point.index, [ax.values[ix], ay.values[iy]], [m, g, s]));
+                    let saos = r.rows.iter().find(|x| x.measurement == "saos");
+                    points.push(PointLine {
+                        index: r.point.index,
+                        params: [ax.values[ix], ay.values[iy]],
+                        values: [m, g, s],
+                        maxwell: [
+                            saos.and_then(|x| x.maxwell_modulus),
+                            saos.and_then(|x| x.maxwell_relaxation_time),
+                            saos.and_then(|x| x.maxwell_solvent_viscosity),
+                        ],
+                    });
                 }
             }
         }

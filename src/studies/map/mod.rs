@@ -7,7 +7,7 @@
 mod assemble;
 mod point;
 
-pub use assemble::{assemble, checks, Assembled, Grid, Plane, Sensitivity};
+pub use assemble::{assemble, checks, Assembled, Grid, Plane, PointLine, Sensitivity};
 pub use point::{point_values, run_point, MapRow, PointRecord};
 
 use crate::config::map::{PifMap, Point};

@@ -37,6 +37,15 @@ pub struct MapRow {
     pub mu_eff: Option<f64>,
     /// I3/I1.
     pub i3_over_i1: Option<f64>,
+    /// The point's single-mode Maxwell fit over its SAOS frequencies (SAOS rows): G (pressure).
+    #[serde(default)]
+    pub maxwell_modulus: Option<f64>,
+    /// Its relaxation time λ (time).
+    #[serde(default)]
+    pub maxwell_relaxation_time: Option<f64>,
+    /// Its solvent viscosity η_s (pressure·time).
+    #[serde(default)]
+    pub maxwell_solvent_viscosity: Option<f64>,
     /// σ measured. Static: the slope of the inner mechanical pressure (PPE + pair virial)
     /// against 1/R over the radii, or Δp·R with one radius; oscillating: from the Rayleigh
     /// frequency.
@@ -132,7 +141,7 @@ pub fn run_point(
             ..base.clone()
         };
         match exp.run(ctx) {
-            Outcome::Saos { runs, .. } => {
+            Outcome::Saos { runs, maxwell, .. } => {
                 for (r, m) in runs {
                     let (status, diagnostic) = status(&r.failure);
                     let md = m.moduli;
@@ -144,6 +153,9 @@ pub fn run_point(
                         tan_delta: md.map(|m| m.tan_delta),
                         mu_eff: md.map(|m| m.g_loss / r.omega),
                         i3_over_i1: m.i3_over_i1,
+                        maxwell_modulus: maxwell.map(|f| f.modulus),
+                        maxwell_relaxation_time: maxwell.map(|f| f.relaxation_time),
+                        maxwell_solvent_viscosity: maxwell.map(|f| f.solvent_viscosity),
                         status,
                         diagnostic,
                         cost: r.cost,
