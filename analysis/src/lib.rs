@@ -12,3 +12,4 @@ pub mod maxwell;
 pub mod moduli;
 pub mod plot;
 pub mod table;
+pub mod viscous_drop;
