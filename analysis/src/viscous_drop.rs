@@ -396,7 +396,7 @@ mod tests {
             .filter(|&k| z[k] > z[k - 1] && z[k] >= z[k + 1])
             .map(|k| (t[k], z[k]))
             .collect();
-        assert!(peaks.len() >= 1);
+        assert!(!peaks.is_empty());
         let zz = d.released_response(&[peaks[0].0 + m.period()]).unwrap()[0];
         let ratio = zz / peaks[0].1;
         assert!(
