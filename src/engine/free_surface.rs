@@ -15,6 +15,23 @@ pub struct FreeSurface {
     /// Use the renormalised gradient L_i Σ V (p_j − p_i) ∇W for the pressure (exact for linear
     /// fields on a truncated support).
     pub corrected_gradient: bool,
+    /// Where the surface pressure condition holds: at the surface particles' centres, or at
+    /// the fluid's edge half a spacing beyond them.
+    pub pressure_at: PressureAt,
+}
+
+/// The position of the free-surface pressure condition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureAt {
+    /// p_s = p_edge on the surface particles: the condition sits half a spacing inside the
+    /// fluid, a first-order radius error of L0/2.
+    #[default]
+    Centres,
+    /// p_s = p_edge + (L0/2) n̂_in·∇p: the edge value carried to the particle by a first-order
+    /// Taylor step along the inward normal, with the previous step's corrected ∇p (exact for
+    /// a linear pressure; a static drop has ∇p = 0 and is unchanged).
+    Edge,
 }
 
 impl Default for FreeSurface {
@@ -22,8 +39,33 @@ impl Default for FreeSurface {
         Self {
             threshold: 0.9,
             corrected_gradient: true,
+            pressure_at: PressureAt::Centres,
         }
     }
+}
+
+/// Carry the edge value of the surface pressure to the surface particles' centres half a
+/// spacing inside (`PressureAt::Edge`): p_s += δ ρ n̂_in·(∇p/ρ), `grad_p` being the previous
+/// step's ∇p/ρ and `normal` the Shepard gradients (pointing into the fluid).
+pub fn pressure_to_centres<const D: usize>(
+    p_surface: &mut [f64],
+    surface: &[bool],
+    normal: &[Vect<D>],
+    grad_p: &[Vect<D>],
+    half_spacing: f64,
+    density: f64,
+) {
+    p_surface
+        .par_iter_mut()
+        .zip(surface)
+        .zip(normal)
+        .zip(grad_p)
+        .for_each(|(((p, &s), g), gp)| {
+            let gn = g.norm();
+            if s && gn > 0.0 {
+                *p += half_spacing * density * (g / gn).dot(gp);
+            }
+        });
 }
 
 /// Surface flags from Shepard sums.

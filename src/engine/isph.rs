@@ -4,7 +4,7 @@
 pub use super::breakdown::Breakdown;
 use super::domain::{PeriodicBox, Vect};
 use super::force::{ForceContext, ForceModel};
-use super::free_surface::{self, FreeSurface};
+use super::free_surface::{self, FreeSurface, PressureAt};
 use super::kernel::WendlandC4;
 use super::neighbours::{build_pairs, Pairs};
 use super::operators;
@@ -517,6 +517,21 @@ impl<const D: usize> Simulation<D> {
                 &w.normal,
                 self.fluid.density * self.volume / self.l0.powi(D as i32 - 1),
             );
+            // The previous step's gradient (none yet at the first step: zero, the drop at rest).
+            if self
+                .free_surface
+                .is_some_and(|fs| fs.pressure_at == PressureAt::Edge)
+                && w.grad_p.len() == n
+            {
+                free_surface::pressure_to_centres(
+                    &mut w.p_surface,
+                    &self.surface,
+                    &w.normal,
+                    &w.grad_p,
+                    0.5 * self.l0,
+                    self.fluid.density,
+                );
+            }
         }
 
         // The polymer's explicit force joins the others; its implicit part joins the viscosity.
