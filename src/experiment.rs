@@ -509,8 +509,8 @@ impl Experiment {
                 }))]
             }
             (_, Outcome::OscillatingDroplet { measured: m, .. }) => vec![
-                abs(m.period_error),
-                abs(m.damping_error),
+                abs(m.period_exact_error),
+                abs(m.damping_exact_error),
                 abs(m.sigma_error),
             ],
             (_, Outcome::TaylorGreen { run: r, .. }) => vec![

@@ -240,6 +240,42 @@ fn negative_surface_tension_and_gamma_are_refused() {
 }
 
 #[test]
+fn bad_relaxation_and_exact_theory_tolerances_are_refused() {
+    let with =
+        |extra: &str| DROP.replace("\"periods\": 2 }", &format!("\"periods\": 2 }}, {extra}"));
+    refused_by(
+        "droplet",
+        &with(r#""equilibrium": { "initial_ellipse": 0.5 }"#),
+        "equilibrium.initial_ellipse",
+        "(0, 0.3]",
+    );
+    refused_by(
+        "droplet",
+        &with(r#""equilibrium": { "initial_ellipse": -0.1 }"#),
+        "equilibrium.initial_ellipse",
+        "(0, 0.3]",
+    );
+    refused_by(
+        "droplet",
+        &with(r#""checks": { "relaxation_relative": 0 }"#),
+        "checks.relaxation_relative",
+        "positive",
+    );
+    refused_by(
+        "oscillate",
+        &with(r#""checks": { "damping_relative": -0.03 }"#),
+        "checks.damping_relative",
+        "not be negative",
+    );
+    refused_by(
+        "oscillate",
+        &with(r#""free_surface": { "pressure_at": "middle" }"#),
+        "free_surface.pressure_at",
+        "unknown variant",
+    );
+}
+
+#[test]
 fn only_mode_two_is_supported() {
     refused_by(
         "oscillate",

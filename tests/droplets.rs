@@ -7,7 +7,8 @@ use rheo::protocols::droplet::build;
 use rheo::protocols::RunContext;
 use rheo::protocols::{oscillating_droplet, static_droplet};
 use rheo::scenes::droplet::equivalent_radius;
-use rheo_analysis::droplet::{laplace_jump, rayleigh_omega, sigma_from_omega};
+use rheo_analysis::droplet::{fit_damped_cosine, laplace_jump};
+use rheo_analysis::viscous_drop::ViscousDrop;
 
 /// CSF static drop, R/L0 = 20: σ = Δp·R within 5% of the prescribed σ.
 #[test]
@@ -45,42 +46,67 @@ fn csf_static_drop_obeys_young_laplace() {
     );
 }
 
-/// CSF drop released as a mode-2 ellipse at a resolution coarser than Adami et al.'s (1/80
-/// against 1/120): the natural period within 5% of Rayleigh's, the damping near Lamb's.
+/// CSF drop in other units (ρ 1, μ 0.01, σ 0.5, R 0.25, L0 0.0125: R/L0 = 20, Oh = 0.028),
+/// released as a mode-2 ellipse: its damped period and decay rate against the exact viscous
+/// theory reduced the same way (analysis/viscous_drop.rs, itself checked against the
+/// independent mpmath implementation). Measured: period −2.1%, rate −10.8%; the tolerances
+/// (3% and 14%) hold what the method achieves now, short of the 1% and 3% targets (issue 14:
+/// the pressure condition sits half a spacing inside the edge, and the surface layer's
+/// truncated support dissipates less).
 #[test]
-fn csf_oscillating_drop_rings_at_the_rayleigh_period() {
+fn csf_oscillating_drop_against_the_exact_viscous_theory() {
     let exp = experiment(
         r#"{"name": "t", "dimension": 2,
-            "fluid": {"density": 1.1, "viscosity": 0.044},
-            "surface_tension": {"model": "csf", "sigma": 0.8},
-            "droplet": {"radius": 0.2, "spacing": 0.0125, "box": 1.0},
-            "oscillation": {"perturbation": {"kind": "ellipse", "amplitude": 0.05}, "periods": 2.5},
+            "fluid": {"density": 1.0, "viscosity": 0.01},
+            "surface_tension": {"model": "csf", "sigma": 0.5},
+            "droplet": {"radius": 0.25, "spacing": 0.0125, "box": 1.0},
+            "oscillation": {"perturbation": {"kind": "ellipse", "amplitude": 0.05}, "periods": 3},
             "kernel": {"h_over_dx": 1.5}}"#,
     );
     let r = oscillating_droplet::run::<2>(&exp, &RunContext::default());
     assert!(r.failure.is_none(), "{:?}", r.failure);
     let fit = r.fit.expect("fit");
-    let rayleigh = rayleigh_omega(2, 0.8, 1.1, r.radius);
-    let err = rayleigh / fit.natural_omega() - 1.0;
-    let sigma = sigma_from_omega(2, fit.natural_omega(), 1.1, r.radius);
+    let m = oscillating_droplet::measure(&exp, &r);
+    // The reference, built here from the drop's own parameters and reduced like the run.
+    let drop = ViscousDrop {
+        dim: 2,
+        mode: 2,
+        density: 1.0,
+        viscosity: 0.01,
+        sigma: 0.5,
+        radius: r.radius,
+    };
+    let t: Vec<f64> = (0..1024).map(|k| r.t_end * k as f64 / 1023.0).collect();
+    let exact = fit_damped_cosine(&t, &drop.released_response(&t).unwrap()).unwrap();
+    let period_error = exact.omega / fit.omega - 1.0;
+    let rate_error = fit.rate / exact.rate - 1.0;
     println!(
-        "period error {:+.3}%, σ = {sigma:.4} (prescribed 0.8), damping {:.3} (Lamb {:.3})",
-        100.0 * err,
-        fit.rate,
-        4.0 * 0.04 / (r.radius * r.radius)
+        "period {:+.3}%, rate {:+.3}% (exact {:.4}, Lamb {:.4}), σ {:?}",
+        100.0 * period_error,
+        100.0 * rate_error,
+        exact.rate,
+        drop.lamb_rate(),
+        m.sigma
     );
-    assert!(err.abs() < 0.05, "period error {:+.2}%", 100.0 * err);
-    // Free-surface scenes use the central viscous operator, whose local dissipation is the
-    // Newtonian 2ν e:e, so the stress-free surface needs no extra term: Lamb's 4ν/R² within
-    // 25% (the Laplacian form, which dissipates only ν|∇u|², measured −62%). What remains is
-    // the surface layer's truncated support.
-    let lamb = 4.0 * 0.04 / (r.radius * r.radius);
+    assert!((m.period_exact_error.unwrap() - period_error).abs() < 1e-9);
+    assert!((m.damping_exact_error.unwrap() - rate_error).abs() < 1e-9);
     assert!(
-        (fit.rate / lamb - 1.0).abs() < 0.25,
-        "damping {} against Lamb's {lamb}",
-        fit.rate
+        period_error.abs() < 0.03,
+        "period error {:+.2}%",
+        100.0 * period_error
     );
-    // The FFT peak agrees with the fit to its resolution (a few per cent over 2.5 periods).
+    assert!(
+        rate_error.abs() < 0.14,
+        "rate error {:+.2}%",
+        100.0 * rate_error
+    );
+    // σ from the period by the exact theory: the period goes as σ^(−1/2), so twice its error.
+    let s = m.sigma.unwrap() / 0.5 - 1.0;
+    assert!(
+        (s + 2.0 * period_error).abs() < 0.01,
+        "σ error {s} period {period_error}"
+    );
+    // The FFT peak agrees with the fit to its resolution (a few per cent over 3 periods).
     let fft = r.omega_fft.expect("fft");
     assert!(
         (fft / fit.omega - 1.0).abs() < 0.1,
@@ -357,35 +383,93 @@ fn a_scene_resolves_its_viscous_operator_when_it_is_built() {
     );
 }
 
-/// The damping check names the rate it uses: Lamb's 4ν/R² in 2D, 5ν/R² in 3D (it used to say
-/// 4ν/R² in 3D too).
+/// The checks use the exact viscous theory, whose normal mode for ρ 1, μ 0.05, σ 1 is, by the
+/// independent mpmath implementation (shared/reference/drop2d.py, drop3d.py): R 0.2 in 2D,
+/// rate 4.0610 and ω 26.5600; R 0.2005 in 3D, 4.9897 and 30.5176. Rayleigh's period and
+/// Lamb's 4ν/R² (2D) and 5ν/R² (3D) stay as columns.
 #[test]
-fn the_damping_check_names_the_rate_of_its_dimension() {
-    use rheo::protocols::oscillating_droplet::{checks, measure, OscillatingRun};
+fn the_checks_use_the_exact_viscous_mode() {
+    use rheo::protocols::oscillating_droplet::{checks, measure, ExactReference, OscillatingRun};
     use rheo_analysis::droplet::DampedCosine;
-    for (d, rate) in [(2, "4 nu / R^2"), (3, "5 nu / R^2")] {
+    for (d, radius, rate, omega) in [(2, 0.2, 4.0610, 26.5600), (3, 0.2005, 4.9897, 30.5176)] {
         let exp = experiment(&format!(
             r#"{{"name": "t", "dimension": {d}, "fluid": {{"density": 1.0, "viscosity": 0.05}},
                 "surface_tension": {{"model": "csf", "sigma": 1.0}},
                 "droplet": {{"radius": 0.2, "spacing": 0.02, "box": 0.8}},
-                "oscillation": {{"periods": 2}}}}"#
+                "oscillation": {{"perturbation": {{"kind": "velocity", "v0": 1.0, "r0": 0.05}},
+                                 "periods": 2}}}}"#
         ));
         let mut run = OscillatingRun::not_run();
         run.failure = None;
-        run.radius = 0.2;
+        run.radius = radius;
+        run.t_end = 0.4;
+        // A measured oscillation 1% slower and 10% more damped than the exact mode.
         run.fit = Some(DampedCosine {
             offset: 0.0,
             amplitude: 0.1,
-            rate: 4.0,
-            omega: 25.0,
+            rate: 1.1 * rate,
+            omega: omega / 1.01,
             phase: 0.0,
         });
         let m = measure(&exp, &run);
-        let lamb = if d == 2 { 4.0 } else { 5.0 } * 0.05 / 0.04;
-        assert!((m.damping_rate_theory - lamb).abs() < 1e-12);
+        assert_eq!(m.reference, Some(ExactReference::NormalMode));
+        let lamb = if d == 2 { 4.0 } else { 5.0 } * 0.05 / (radius * radius);
+        assert!((m.damping_rate_lamb - lamb).abs() < 1e-12);
+        assert!((m.damping_rate_exact.unwrap() / rate - 1.0).abs() < 1e-4);
+        assert!(
+            (m.period_exact.unwrap() * omega / (2.0 * std::f64::consts::PI) - 1.0).abs() < 1e-4
+        );
+        assert!((m.period_exact_error.unwrap() - 0.01).abs() < 2e-4);
+        assert!((m.damping_exact_error.unwrap() - 0.1).abs() < 2e-4);
         let c = checks(&exp, &run, &m);
         let damping = c.iter().find(|c| c.check.contains("damping")).unwrap();
-        assert!(damping.check.contains(rate), "{}", damping.check);
-        assert!((damping.reference.unwrap() - lamb).abs() < 1e-12);
+        assert!(damping.check.contains("exact viscous"), "{}", damping.check);
+        assert!((damping.reference.unwrap() / rate - 1.0).abs() < 1e-4);
+        // A 10% damping error fails both dimensions' defaults (3%, 5%).
+        assert_eq!(damping.verdict, rheo::results::Verdict::Fail);
     }
+}
+
+/// Released at rest from an ellipse (ε = 0.08) in other units (ρ 1.3, μ 0.08, σ 0.5, R 0.25,
+/// L0 0.0125; Oh = 0.2), a drop relaxes to the circle of equal area: its final deformation
+/// against the exact linear response D_0 Z(t_end) within 2% of D_0 (a check the pressure
+/// condition does not imply), and the parasitic capillary number max|u| μ/σ is reported.
+#[test]
+fn a_released_ellipse_relaxes_to_the_circle() {
+    let exp = experiment(
+        r#"{"name": "t", "dimension": 2,
+            "fluid": {"density": 1.3, "viscosity": 0.08},
+            "surface_tension": {"model": "csf", "sigma": 0.5},
+            "droplet": {"radius": 0.25, "spacing": 0.0125, "box": 1.2},
+            "equilibrium": {"duration": 1.5, "initial_ellipse": 0.08},
+            "kernel": {"h_over_dx": 1.5}}"#,
+    );
+    let r = static_droplet::run::<2>(&exp, 0.25, &RunContext::default());
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert!((r.t_end - 1.5).abs() < 1e-9, "ran to {}", r.t_end);
+    let drop = ViscousDrop {
+        dim: 2,
+        mode: 2,
+        density: 1.3,
+        viscosity: 0.08,
+        sigma: 0.5,
+        radius: r.radius,
+    };
+    let z = drop.released_response(&[r.t_end]).unwrap()[0];
+    let err = (r.deformation_end - r.deformation_start * z) / r.deformation_start.abs();
+    let ca = static_droplet::capillary_number(&exp, &r).unwrap();
+    println!(
+        "D0 {:.4}, D_end {:.3e}, exact {:.3e}, error {:+.3}% of D0, Ca {ca:.2e}",
+        r.deformation_start,
+        r.deformation_end,
+        r.deformation_start * z,
+        100.0 * err
+    );
+    assert!(r.deformation_start > 0.1, "{}", r.deformation_start);
+    assert!(err.abs() < 0.02, "{:+.3}% of D0", 100.0 * err);
+    let c = static_droplet::checks(&exp, std::slice::from_ref(&r), None);
+    assert!(c
+        .iter()
+        .any(|c| c.check.contains("relaxation") && c.verdict == rheo::results::Verdict::Pass));
+    assert!((ca - r.u_max_end * 0.08 / 0.5).abs() < 1e-15);
 }

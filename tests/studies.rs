@@ -63,12 +63,12 @@ fn bad_ladders_are_refused_with_the_field() {
         (
             format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 100] }}"#),
             "resolutions[3]",
-            "1.4–2×",
+            "1.3–2×",
         ),
         (
             format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 18, 36, 52] }}"#),
             "resolutions[1]",
-            "1.4–2×",
+            "1.3–2×",
         ),
         (
             format!(

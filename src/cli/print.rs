@@ -100,20 +100,38 @@ pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
             );
             println!(
                 "{:<26} {:>13} {:>13} {:>9}",
-                "period (natural) T0",
-                f(m.period_natural),
-                f(m.period_rayleigh),
-                pct(m.period_error)
+                "period (damped) Td",
+                f(m.period_damped),
+                f(m.period_exact),
+                pct(m.period_exact_error)
             );
-            println!("{:<26} {:>13}", "period (damped) Td", f(m.period_damped));
-            println!("{:<26} {:>13}", "period (FFT)", f(m.period_fft));
             println!(
                 "{:<26} {:>13} {:>13} {:>9}",
                 "damping rate",
                 f(m.damping_rate),
-                f(Some(m.damping_rate_theory)),
-                pct(m.damping_error)
+                f(m.damping_rate_exact),
+                pct(m.damping_exact_error)
             );
+            println!(
+                "{:<26} {:>13} {:>13} {:>9}",
+                "  small-Oh limits", "", "Rayleigh, Lamb", ""
+            );
+            println!(
+                "{:<26} {:>13} {:>13} {:>9}",
+                "period (natural) T0",
+                f(m.period_natural),
+                f(m.period_rayleigh),
+                pct(m.period_rayleigh_error)
+            );
+            println!(
+                "{:<26} {:>13} {:>13} {:>9}",
+                "damping rate",
+                f(m.damping_rate),
+                f(Some(m.damping_rate_lamb)),
+                pct(m.damping_lamb_error)
+            );
+            println!("{:<26} {:>13}", "period (FFT)", f(m.period_fft));
+            println!("{:<26} {:>13}", "Ohnesorge number", f(m.ohnesorge));
             println!(
                 "{:<26} {:>13} {:>13} {:>9}",
                 "sigma",

@@ -82,6 +82,9 @@ pub struct EquilibriumConfig {
     pub kinetic_energy_ratio: f64,
     /// Fraction of the run, at its end, over which the inner pressure is averaged.
     pub average_fraction: f64,
+    /// Release the drop at rest from the mode-2 ellipse (ellipsoid) of this amplitude ε
+    /// instead of the circle: it must relax to the circle of equal area (dimensionless).
+    pub initial_ellipse: Option<f64>,
 }
 
 impl Default for EquilibriumConfig {
@@ -90,6 +93,7 @@ impl Default for EquilibriumConfig {
             duration: 1.0,
             kinetic_energy_ratio: 1e-3,
             average_fraction: 0.25,
+            initial_ellipse: None,
         }
     }
 }
@@ -182,22 +186,50 @@ pub struct DropletExperiment {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DropletChecks {
-    /// σ from the Laplace jump (and from Rayleigh's frequency) against the prescribed σ.
+    /// σ from the Laplace jump (static) or from the damped period (oscillating) against the
+    /// prescribed σ.
     pub sigma_relative: f64,
-    /// Natural period against Rayleigh's (2D) or Lamb's (3D).
-    pub period_relative: f64,
-    /// Fitted damping rate against Lamb's viscous decay rate.
-    pub damping_relative: f64,
+    /// Damped period against the exact viscous theory; None: 1% in 2D, 2% in 3D.
+    pub period_relative: Option<f64>,
+    /// Decay rate against the exact viscous theory; None: 3% in 2D, 5% in 3D.
+    pub damping_relative: Option<f64>,
+    /// A drop released from an ellipse: |D_end − D_0 Z(t_end)| / |D_0| allowed, the final
+    /// deformation against the exact linear response's, relative to the initial one.
+    pub relaxation_relative: f64,
 }
 
 impl Default for DropletChecks {
     fn default() -> Self {
-        // σ and period: issue 3's accuracy targets; damping: 10%, looser than the period
-        // because the fit's rate is less well determined over three periods.
         Self {
             sigma_relative: 0.05,
-            period_relative: 0.05,
-            damping_relative: 0.10,
+            period_relative: None,
+            damping_relative: None,
+            relaxation_relative: 0.02,
+        }
+    }
+}
+
+/// The droplet tolerances with the dimension's defaults filled in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DropletTolerances {
+    /// See `DropletChecks::sigma_relative`.
+    pub sigma_relative: f64,
+    /// See `DropletChecks::period_relative`.
+    pub period_relative: f64,
+    /// See `DropletChecks::damping_relative`.
+    pub damping_relative: f64,
+}
+
+impl DropletChecks {
+    /// The tolerances in dimension `dim`: the defaults are the accuracy the oscillating drop
+    /// is required to reach against the exact theory (2D at R/L0 = 24: 1% and 3%; 3D at
+    /// R/L0 = 10: 2% and 5%).
+    pub fn resolved(&self, dim: usize) -> DropletTolerances {
+        let (p, d) = if dim == 2 { (0.01, 0.03) } else { (0.02, 0.05) };
+        DropletTolerances {
+            sigma_relative: self.sigma_relative,
+            period_relative: self.period_relative.unwrap_or(p),
+            damping_relative: self.damping_relative.unwrap_or(d),
         }
     }
 }

@@ -225,14 +225,14 @@ pub fn load_convergence(
     }
     for k in 1..r.len() {
         let ratio = r[k] as f64 / r[k - 1].max(1) as f64;
-        // Integer resolutions cannot hit 1.4 exactly: allow the rounding of one unit.
+        // Integer resolutions cannot hit 1.3 exactly (the 2D drop ladder 12, 16, 24, 32, 48 steps by 4/3): allow the rounding of one unit.
         let slack = 1.0 / r[k - 1].max(1) as f64;
-        if !(1.4 - slack..=2.0 + slack).contains(&ratio) {
+        if !(1.3 - slack..=2.0 + slack).contains(&ratio) {
             return Err(ConfigError::invalid(
                 path,
                 format!("resolutions[{k}]"),
                 format!(
-                    "must be 1.4–2× the previous resolution (got {} after {}, ratio {ratio:.3})",
+                    "must be 1.3–2× the previous resolution (got {} after {}, ratio {ratio:.3})",
                     r[k],
                     r[k - 1]
                 ),

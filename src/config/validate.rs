@@ -451,10 +451,19 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
             1.0,
         )?;
         in_range("equilibrium.average_fraction", q.average_fraction, 0.0, 1.0)?;
+        if let Some(eps) = q.initial_ellipse {
+            // Beyond 0.3 the axis ratio passes 1.7: no longer a small linear deformation.
+            in_range("equilibrium.initial_ellipse", eps, 0.0, 0.3)?;
+        }
     }
     positive("checks.sigma_relative", e.checks.sigma_relative)?;
-    positive("checks.period_relative", e.checks.period_relative)?;
-    positive("checks.damping_relative", e.checks.damping_relative)?;
+    positive("checks.relaxation_relative", e.checks.relaxation_relative)?;
+    if let Some(p) = e.checks.period_relative {
+        positive("checks.period_relative", p)?;
+    }
+    if let Some(d) = e.checks.damping_relative {
+        positive("checks.damping_relative", d)?;
+    }
     solver(&e.solver)?;
     output(&e.output)?;
     threads(e.threads)?;

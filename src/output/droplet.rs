@@ -5,8 +5,12 @@
 
 use super::{cost_and_status, opt, plot_error, row};
 use crate::config::droplet::DropletExperiment;
-use crate::protocols::oscillating_droplet::{Measured, OscillatingRun};
-use crate::protocols::static_droplet::{sigma_error, StaticRun};
+use crate::protocols::oscillating_droplet::{
+    exact_deformation, ExactReference, Measured, OscillatingRun,
+};
+use crate::protocols::static_droplet::{
+    capillary_number, relaxed_deformation, sigma_error, StaticRun,
+};
 use anyhow::{Context, Result};
 use rheo_analysis::droplet::laplace_jump;
 use rheo_analysis::plot::{write_linear, write_particles, LinearChart, ParticlePlot, Series};
@@ -35,6 +39,10 @@ pub fn static_row(exp: &DropletExperiment, r: &StaticRun) -> Row {
             opt(sigma_error(r.sigma, expected).filter(|_| r.failure.is_none())),
         ),
         ("u_max_parasitic", r.u_max_end.into()),
+        ("capillary_number", opt(capillary_number(exp, r))),
+        ("deformation_start", r.deformation_start.into()),
+        ("deformation_end", r.deformation_end.into()),
+        ("deformation_exact_end", opt(relaxed_deformation(exp, r))),
         ("settled", r.settled.into()),
         ("t_end", r.t_end.into()),
         ("surface_particles", r.surface_particles.into()),
@@ -70,6 +78,7 @@ pub fn write_static_run(exp: &DropletExperiment, r: &StaticRun, dir: &Path) -> R
                 ("u_max", s.u_max.into()),
                 ("p_inner", s.p_inner.into()),
                 ("p_virial", s.p_virial.into()),
+                ("deformation", s.deformation.into()),
             ])
         })
         .collect();
@@ -163,16 +172,33 @@ pub fn oscillation_row(exp: &DropletExperiment, r: &OscillatingRun, m: &Measured
     let mut cols = row(vec![
         ("model", exp.surface_tension.name().into()),
         ("radius", r.radius.into()),
-        ("period_natural", opt(m.period_natural)),
+        ("ohnesorge", opt(m.ohnesorge)),
         ("period_damped", opt(m.period_damped)),
+        ("period_exact", opt(m.period_exact)),
+        ("period_exact_error", opt(m.period_exact_error)),
+        ("damping_rate", opt(m.damping_rate)),
+        ("damping_rate_exact", opt(m.damping_rate_exact)),
+        ("damping_exact_error", opt(m.damping_exact_error)),
+        (
+            "exact_reference",
+            m.reference
+                .map_or("", |r| match r {
+                    ExactReference::ReleasedShape => "released_shape",
+                    ExactReference::NormalMode => "normal_mode",
+                })
+                .into(),
+        ),
+        ("mode_period", opt(m.mode_period)),
+        ("mode_rate", opt(m.mode_rate)),
+        ("period_natural", opt(m.period_natural)),
         ("period_fft", opt(m.period_fft)),
         ("period_rayleigh", opt(m.period_rayleigh)),
-        ("period_error", opt(m.period_error)),
-        ("damping_rate", opt(m.damping_rate)),
-        ("damping_rate_theory", m.damping_rate_theory.into()),
-        ("damping_error", opt(m.damping_error)),
+        ("period_rayleigh_error", opt(m.period_rayleigh_error)),
+        ("damping_rate_lamb", m.damping_rate_lamb.into()),
+        ("damping_lamb_error", opt(m.damping_lamb_error)),
         ("amplitude", opt(r.fit.map(|f| f.amplitude))),
         ("sigma", opt(m.sigma)),
+        ("sigma_rayleigh", opt(m.sigma_rayleigh)),
         ("sigma_expected", opt(m.sigma_expected)),
         ("sigma_error", opt(m.sigma_error)),
         ("t_end", r.t_end.into()),
@@ -217,6 +243,14 @@ pub fn write_oscillation(
                 .collect(),
             line: true,
             colour: 1,
+        });
+    }
+    if let Some(points) = exact_deformation(exp, r, m) {
+        series.push(Series {
+            label: "exact viscous theory, released at rest".into(),
+            points,
+            line: true,
+            colour: 2,
         });
     }
     write_linear(

@@ -3,8 +3,9 @@
 //! The inner pressure is the mechanical one: the PPE pressure plus the virial pressure of any
 //! pair force (PIF, PISMF), measured on the same particles.
 
+use super::oscillating_droplet::deformation;
 use super::{droplet, RunContext};
-use crate::config::droplet::DropletExperiment;
+use crate::config::droplet::{DropletExperiment, Perturbation};
 use crate::engine::driver::{Adaptive, Flow};
 use crate::engine::free_surface;
 use crate::engine::isph::{Simulation, StepReport};
@@ -12,6 +13,7 @@ use crate::results::summary::InverseRadiusFit;
 use crate::results::{Check, Cost};
 use crate::scenes::droplet::equivalent_radius;
 use rheo_analysis::droplet::{fit_inverse_radius, laplace_sigma};
+use rheo_analysis::viscous_drop::ViscousDrop;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -29,6 +31,9 @@ pub struct Sample {
     pub p_inner: f64,
     /// The virial part alone (pressure).
     pub p_virial: f64,
+    /// Mode-2 deformation (I_xx − I_yy)/(I_xx + I_yy) (dimensionless).
+    #[serde(default)]
+    pub deformation: f64,
 }
 
 /// Everything one static drop produced.
@@ -55,6 +60,12 @@ pub struct StaticRun {
     pub sigma: f64,
     /// Parasitic currents: max |u| at the end (length/time).
     pub u_max_end: f64,
+    /// Mode-2 deformation at the start (dimensionless): 0 for a circle.
+    #[serde(default)]
+    pub deformation_start: f64,
+    /// Mode-2 deformation at the end (dimensionless).
+    #[serde(default)]
+    pub deformation_end: f64,
     /// Particles flagged as free surface at the end.
     pub surface_particles: usize,
     /// Particles with no neighbour at the end (they left the drop).
@@ -86,7 +97,16 @@ pub fn run<const D: usize>(
     ctx: &RunContext<'_>,
 ) -> StaticRun {
     let clock = Instant::now();
-    let mut sim = droplet::build::<D>(exp, radius, false);
+    // A drop released from an ellipse is the oscillating drop's initial shape, at rest.
+    let mut sim = match exp.equilibrium.initial_ellipse {
+        Some(amplitude) => {
+            let mut shaped = exp.clone();
+            shaped.oscillation.perturbation = Perturbation::Ellipse { amplitude };
+            droplet::build::<D>(&shaped, radius, true)
+        }
+        None => droplet::build::<D>(exp, radius, false),
+    };
+    let deformation_start = deformation(&sim);
     let r_eq = equivalent_radius(D, sim.len(), sim.volume());
     let q = &exp.equilibrium;
     let scale = droplet::speed_scale(exp, &sim, r_eq);
@@ -115,10 +135,13 @@ pub fn run<const D: usize>(
             u_max: sim.u_max(),
             p_inner: sum / count.max(1) as f64 + p_virial,
             p_virial,
+            deformation: deformation(sim),
         });
         ctx.report(&unit, sim.t(), q.duration, "settling");
         settled = sim.steps() >= 20 && peak > 0.0 && ke < q.kinetic_energy_ratio * peak;
-        if settled {
+        // A drop released from an ellipse passes through rest at every turn of its
+        // oscillation: it runs the whole duration.
+        if settled && q.initial_ellipse.is_none() {
             Flow::Stop
         } else {
             Flow::Continue
@@ -165,6 +188,8 @@ pub fn run<const D: usize>(
         p_inner_std,
         sigma: laplace_sigma(D, p_inner, r_eq),
         u_max_end: sim.u_max(),
+        deformation_start,
+        deformation_end: deformation(&sim),
         surface_particles: sim.surface().iter().filter(|&&s| s).count(),
         isolated_particles: free_surface::isolated(sim.pairs()),
         cost: Cost::of(&sim, clock.elapsed().as_secs_f64()),
@@ -173,6 +198,29 @@ pub fn run<const D: usize>(
         views: [first_view, droplet::particle_view(&sim)],
         failure: failure.or_else(|| no_samples.then(|| "no pressure samples".into())),
     }
+}
+
+/// The final deformation the exact linear theory gives a drop released at rest from its
+/// initial shape (dimensionless): D_0 Z(t_end); None without a prescribed σ or an ellipse.
+pub fn relaxed_deformation(exp: &DropletExperiment, r: &StaticRun) -> Option<f64> {
+    exp.equilibrium.initial_ellipse?;
+    let sigma = exp.surface_tension.expected_sigma().filter(|&s| s > 0.0)?;
+    let drop = ViscousDrop {
+        dim: exp.dimension,
+        mode: 2,
+        density: exp.fluid.density,
+        viscosity: exp.fluid.viscosity,
+        sigma,
+        radius: r.radius,
+    };
+    let z = drop.released_response(&[r.t_end])?;
+    Some(r.deformation_start * z[0])
+}
+
+/// The parasitic capillary number max|u| μ/σ at the end (dimensionless), where σ is prescribed.
+pub fn capillary_number(exp: &DropletExperiment, r: &StaticRun) -> Option<f64> {
+    let sigma = exp.surface_tension.expected_sigma().filter(|&s| s > 0.0)?;
+    Some(r.u_max_end * exp.fluid.viscosity / sigma)
 }
 
 /// The fit p_in = p_offset + σ/R (2D; 2σ/R in 3D) over the radii that ran.
@@ -215,6 +263,39 @@ pub fn checks(
                     fit.map(|f| f.sigma),
                     sigma,
                     tol,
+                ));
+            }
+            // Released from an ellipse, the drop must come back to the circle of equal area
+            // as the exact linear response says: a check the pressure condition does not
+            // imply (a lattice-locked or parasitic-current-driven shape would stall).
+            for r in runs
+                .iter()
+                .filter(|_| exp.equilibrium.initial_ellipse.is_some())
+            {
+                let reference = relaxed_deformation(exp, r);
+                let measured = r.failure.is_none().then_some(r.deformation_end);
+                let error = measured
+                    .zip(reference)
+                    .map(|(m, z)| (m - z) / r.deformation_start.abs());
+                checks.push(
+                    Check::from_error(
+                        format!(
+                            "relaxation to the circle: final deformation at R = {} against the exact viscous response",
+                            r.radius_nominal
+                        ),
+                        measured,
+                        reference,
+                        error,
+                        exp.checks.relaxation_relative,
+                    )
+                    .with_note("error = (D_end − D_0 Z(t_end)) / |D_0|"),
+                );
+                checks.push(Check::reported(
+                    format!("parasitic capillary number max|u| mu/sigma at R = {}", r.radius_nominal),
+                    measured.and(capillary_number(exp, r)),
+                    0.0,
+                    None,
+                    "reported: the parasitic current of the relaxed drop, including what is left of its decaying oscillation",
                 ));
             }
         }

@@ -5,18 +5,21 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 20] = [
+pub const BUNDLED: [(&str, &str); 22] = [
     ("sweep", "experiments/saos.json"),
     ("sweep", "experiments/saos_3d.json"),
     ("sweep", "experiments/saos_oldroyd_b.json"),
     ("droplet", "experiments/droplet_static.json"),
     ("droplet", "experiments/droplet_static_3d.json"),
+    ("droplet", "experiments/droplet_relaxation.json"),
     ("oscillate", "experiments/droplet_oscillating.json"),
     ("oscillate", "experiments/droplet_adami.json"),
     ("oscillate", "experiments/droplet_oscillating_3d.json"),
     ("taylor-green", "experiments/taylor_green.json"),
     ("converge", "experiments/convergence.json"),
     ("converge", "experiments/convergence_oldroyd_b.json"),
+    // The 2D drop ladder R/L0 = 12–48 against the exact viscous theory (≈ 20 min).
+    ("converge", "experiments/convergence_droplet.json"),
     ("stability", "experiments/stability.json"),
     ("map", "experiments/pif_map.json"),
     // Is PIF's G′ a material property? The map's S and x2 at three resolutions and three
