@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::columns;
+
 use rheo::engine::domain::PeriodicBox;
 use rheo::engine::domain::Vect;
 use rheo::engine::driver::{drive, FixedSteps, Flow};
@@ -21,29 +23,6 @@ fn oldroyd(eta_s: f64, eta_p: f64, lambda: f64, w: f64) -> (f64, f64) {
         eta_p * lambda * w * w / (1.0 + x * x),
         eta_s * w + eta_p * w / (1.0 + x * x),
     )
-}
-
-/// The named columns of a CSV table, as numbers.
-fn columns(csv: &str, names: &[&str]) -> Vec<Vec<f64>> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let idx: Vec<usize> = names
-        .iter()
-        .map(|n| {
-            header
-                .iter()
-                .position(|h| h == n)
-                .unwrap_or_else(|| panic!("no column {n}"))
-        })
-        .collect();
-    lines
-        .map(|l| {
-            let cells: Vec<&str> = l.split(',').collect();
-            idx.iter()
-                .map(|&k| cells[k].parse().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect()
 }
 
 fn sweep(text: &str) -> (tempfile::TempDir, Vec<Vec<f64>>, std::process::Output) {

@@ -5,35 +5,14 @@
 
 mod common;
 
+use common::columns;
+
 use std::path::Path;
 
 fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
-}
-
-/// The named columns of a CSV table, as numbers (NaN for empty cells).
-fn columns(csv: &str, names: &[&str]) -> Vec<Vec<f64>> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let idx: Vec<usize> = names
-        .iter()
-        .map(|n| {
-            header
-                .iter()
-                .position(|h| h == n)
-                .unwrap_or_else(|| panic!("no column {n}"))
-        })
-        .collect();
-    lines
-        .map(|l| {
-            let cells: Vec<&str> = l.split(',').collect();
-            idx.iter()
-                .map(|&k| cells[k].parse().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect()
 }
 
 #[test]

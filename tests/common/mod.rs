@@ -134,3 +134,26 @@ pub fn run(
     args.extend(extra);
     rheo(&args)
 }
+
+/// The named columns of a CSV table, as numbers (NaN for empty cells).
+pub fn columns(csv: &str, names: &[&str]) -> Vec<Vec<f64>> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let idx: Vec<usize> = names
+        .iter()
+        .map(|n| {
+            header
+                .iter()
+                .position(|h| h == n)
+                .unwrap_or_else(|| panic!("no column {n}"))
+        })
+        .collect();
+    lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            idx.iter()
+                .map(|&k| cells[k].parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect()
+}
