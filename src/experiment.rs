@@ -4,9 +4,10 @@
 //! records reduced to the protocol's figures and checks.
 
 use crate::config::droplet::DropletExperiment;
+use crate::config::film::FilmExperiment;
 use crate::config::taylor_green::TaylorGreenExperiment;
 use crate::config::{patch, validate as v, ConfigError, OutputConfig, SaosExperiment};
-use crate::protocols::{oscillating_droplet, saos, static_droplet, taylor_green, RunContext};
+use crate::protocols::{film, oscillating_droplet, saos, static_droplet, taylor_green, RunContext};
 use crate::results::summary::InverseRadiusFit;
 use crate::results::{Check, Cost};
 use rheo_analysis::maxwell::MaxwellFit;
@@ -24,8 +25,11 @@ pub enum Protocol {
     Saos,
     /// Static drop (error: |σ/σ_prescribed − 1| from the Laplace jump).
     StaticDroplet,
-    /// Oscillating drop (errors: period, damping, σ against Rayleigh/Lamb).
+    /// Oscillating drop (errors: period, damping, σ against the exact viscous theory).
     OscillatingDroplet,
+    /// Planar film (errors: σ against the settled particles' cleaving energy and against the
+    /// continuum estimate).
+    Film,
 }
 
 impl Protocol {
@@ -36,6 +40,7 @@ impl Protocol {
             Self::Saos => &["g_loss", "g_storage"],
             Self::StaticDroplet => &["sigma"],
             Self::OscillatingDroplet => &["period", "damping", "sigma"],
+            Self::Film => &["cleaving", "continuum"],
         }
     }
 
@@ -46,6 +51,7 @@ impl Protocol {
             Self::Saos => "sweep",
             Self::StaticDroplet => "droplet",
             Self::OscillatingDroplet => "oscillate",
+            Self::Film => "film",
         }
     }
 
@@ -86,6 +92,12 @@ impl Protocol {
                 } else {
                     Experiment::StaticDroplet(e)
                 }
+            }
+            Self::Film => {
+                let mut e: FilmExperiment = crate::config::parse(&text, source)?;
+                e.output.resolve(base);
+                crate::config::film::validate(&e).map_err(invalid)?;
+                Experiment::Film(e)
             }
         })
     }
@@ -131,6 +143,8 @@ impl Protocol {
             Experiment::StaticDroplet(e) | Experiment::OscillatingDroplet(e) => {
                 json!({ "droplet": { "spacing": e.droplet.radius / n as f64, "radii": null } })
             }
+            // n rows across the first thickness.
+            Experiment::Film(e) => json!({ "film": { "spacing": e.film.thickness[0] / n as f64 } }),
         }
     }
 }
@@ -147,6 +161,8 @@ pub enum Experiment {
     StaticDroplet(DropletExperiment),
     /// An oscillating drop.
     OscillatingDroplet(DropletExperiment),
+    /// Planar films.
+    Film(FilmExperiment),
 }
 
 /// A part of an experiment that runs on its own: a frequency, a radius, or the whole run.
@@ -172,6 +188,8 @@ pub enum UnitRun {
     OscillatingDroplet(oscillating_droplet::OscillatingRun),
     /// The vortex.
     TaylorGreen(taylor_green::TaylorGreenRun),
+    /// One film.
+    Film(film::FilmRun),
 }
 
 impl UnitRun {
@@ -182,6 +200,7 @@ impl UnitRun {
             Self::StaticDroplet(r) => r.failure.as_deref(),
             Self::OscillatingDroplet(r) => r.failure.as_deref(),
             Self::TaylorGreen(r) => r.failure.as_deref(),
+            Self::Film(r) => r.failure.as_deref(),
         }
     }
 
@@ -192,6 +211,7 @@ impl UnitRun {
             Self::StaticDroplet(r) => &r.cost,
             Self::OscillatingDroplet(r) => &r.cost,
             Self::TaylorGreen(r) => &r.cost,
+            Self::Film(r) => &r.cost,
         }
     }
 }
@@ -235,6 +255,15 @@ pub enum Outcome {
         /// Checks.
         checks: Vec<Check>,
     },
+    /// Planar films.
+    Film {
+        /// Runs in case order (the base case first).
+        runs: Vec<film::FilmRun>,
+        /// The pair law's references.
+        references: film::FilmReferences,
+        /// Checks.
+        checks: Vec<Check>,
+    },
 }
 
 impl Outcome {
@@ -244,7 +273,8 @@ impl Outcome {
             Self::Saos { checks, .. }
             | Self::StaticDroplet { checks, .. }
             | Self::OscillatingDroplet { checks, .. }
-            | Self::TaylorGreen { checks, .. } => checks,
+            | Self::TaylorGreen { checks, .. }
+            | Self::Film { checks, .. } => checks,
         }
     }
 
@@ -256,6 +286,10 @@ impl Outcome {
                 .map(|(r, _)| (&r.cost, r.failure.is_some()))
                 .collect(),
             Self::StaticDroplet { runs, .. } => runs
+                .iter()
+                .map(|r| (&r.cost, r.failure.is_some()))
+                .collect(),
+            Self::Film { runs, .. } => runs
                 .iter()
                 .map(|r| (&r.cost, r.failure.is_some()))
                 .collect(),
@@ -279,6 +313,11 @@ impl Outcome {
             }),
             Self::OscillatingDroplet { run, .. } => run.failure.clone(),
             Self::TaylorGreen { run, .. } => run.failure.clone(),
+            Self::Film { runs, .. } => runs.iter().find_map(|r| {
+                r.failure
+                    .clone()
+                    .map(|f| format!("H = {}, L_x = {}: {f}", r.thickness, r.width))
+            }),
         }
     }
 }
@@ -291,6 +330,7 @@ impl Experiment {
             Self::Saos(_) => Protocol::Saos,
             Self::StaticDroplet(_) => Protocol::StaticDroplet,
             Self::OscillatingDroplet(_) => Protocol::OscillatingDroplet,
+            Self::Film(_) => Protocol::Film,
         }
     }
 
@@ -300,6 +340,7 @@ impl Experiment {
             Self::TaylorGreen(e) => &e.name,
             Self::Saos(e) => &e.name,
             Self::StaticDroplet(e) | Self::OscillatingDroplet(e) => &e.name,
+            Self::Film(e) => &e.name,
         }
     }
 
@@ -309,6 +350,7 @@ impl Experiment {
             Self::TaylorGreen(_) => 2,
             Self::Saos(e) => e.dimension,
             Self::StaticDroplet(e) | Self::OscillatingDroplet(e) => e.dimension,
+            Self::Film(e) => e.dimension,
         }
     }
 
@@ -318,6 +360,7 @@ impl Experiment {
             Self::TaylorGreen(e) => &e.output,
             Self::Saos(e) => &e.output,
             Self::StaticDroplet(e) | Self::OscillatingDroplet(e) => &e.output,
+            Self::Film(e) => &e.output,
         }
     }
 
@@ -327,6 +370,7 @@ impl Experiment {
             Self::TaylorGreen(e) => e.threads,
             Self::Saos(e) => e.threads,
             Self::StaticDroplet(e) | Self::OscillatingDroplet(e) => e.threads,
+            Self::Film(e) => e.threads,
         }
     }
 
@@ -337,6 +381,7 @@ impl Experiment {
                 Self::TaylorGreen(e) => e.threads = threads,
                 Self::Saos(e) => e.threads = threads,
                 Self::StaticDroplet(e) | Self::OscillatingDroplet(e) => e.threads = threads,
+                Self::Film(e) => e.threads = threads,
             }
         }
         self
@@ -371,6 +416,23 @@ impl Experiment {
                     value: r,
                 })
                 .collect(),
+            // The value is the case's index in `FilmExperiment::cases`.
+            Self::Film(e) => e
+                .cases()
+                .into_iter()
+                .enumerate()
+                .map(|(k, c)| {
+                    let (h, w) = (
+                        c.rows as f64 * e.film.spacing,
+                        c.columns as f64 * e.film.spacing,
+                    );
+                    Unit {
+                        key: format!("film_{k}"),
+                        label: format!("H = {h:.4}, L_x = {w:.4}"),
+                        value: k as f64,
+                    }
+                })
+                .collect(),
             Self::OscillatingDroplet(_) | Self::TaylorGreen(_) => vec![Unit {
                 key: "run".into(),
                 label: "run".into(),
@@ -395,6 +457,10 @@ impl Experiment {
             }
             Self::OscillatingDroplet(e) => {
                 UnitRun::OscillatingDroplet(oscillating_droplet::run::<D>(e, ctx))
+            }
+            Self::Film(e) => {
+                let case = e.cases()[unit.value as usize];
+                UnitRun::Film(film::run::<D>(e, case, ctx))
             }
             // Validation gives Taylor–Green two dimensions.
             Self::TaylorGreen(e) => UnitRun::TaylorGreen(taylor_green::run(e, ctx)),
@@ -478,6 +544,33 @@ impl Experiment {
                     checks,
                 }
             }
+            Self::Film(e) => {
+                // Each case in its place; a case without a record is a failed row.
+                let mut by_case: Vec<Option<film::FilmRun>> = vec![None; e.cases().len()];
+                for r in runs {
+                    if let UnitRun::Film(r) = r {
+                        if let Some(k) = e
+                            .cases()
+                            .iter()
+                            .position(|c| c.rows == r.rows && c.columns == r.columns)
+                        {
+                            by_case[k].get_or_insert(r);
+                        }
+                    }
+                }
+                let runs: Vec<film::FilmRun> = by_case
+                    .into_iter()
+                    .zip(e.cases())
+                    .map(|(r, c)| r.unwrap_or_else(|| film::FilmRun::not_run(c, e)))
+                    .collect();
+                let references = film::references(e);
+                let checks = film::checks(e, &runs, &references);
+                Outcome::Film {
+                    runs,
+                    references,
+                    checks,
+                }
+            }
         }
     }
 
@@ -519,6 +612,21 @@ impl Experiment {
                 r.l1_pressure.abs(),
                 r.energy_rate_error().abs(),
             ],
+            (
+                _,
+                Outcome::Film {
+                    runs, references, ..
+                },
+            ) => {
+                let base = runs.first();
+                let rel = |reference: Option<f64>| {
+                    abs(base.zip(reference).map(|(b, r)| b.sigma / r - 1.0))
+                };
+                vec![
+                    rel(base.and_then(|b| b.cleaving_sigma)),
+                    rel(references.continuum),
+                ]
+            }
             _ => vec![f64::NAN; self.protocol().metrics().len()],
         };
         if outcome.failure().is_some() {

@@ -4,6 +4,7 @@
 pub mod contour;
 pub mod convergence;
 pub mod droplet;
+pub mod film;
 pub mod fit;
 pub mod fourier;
 pub mod harmonics;

@@ -134,6 +134,8 @@ enum Command {
     Oscillate(RunArgs),
     /// Taylor–Green vortex: max|u| and L1 errors against the exact decaying vortex, with cost.
     TaylorGreen(RunArgs),
+    /// Planar film: σ of pair forces from the pressure-tensor anisotropy across a settled slab.
+    Film(RunArgs),
     /// Convergence study: one case at a ladder of resolutions and solver settings.
     Converge(RunArgs),
     /// Stability study: a set of hard cases, each stable or stopped with a diagnostic.
@@ -245,6 +247,7 @@ fn dispatch(command: &Command) -> Outcome {
             experiment::run(crate::experiment::Protocol::OscillatingDroplet, run)
         }
         Command::TaylorGreen(run) => experiment::run(crate::experiment::Protocol::TaylorGreen, run),
+        Command::Film(run) => experiment::run(crate::experiment::Protocol::Film, run),
         Command::Converge(run) => studies::converge(run),
         Command::Stability(run) => studies::stability(run),
         Command::Map { run, shard } => maps::map(run, *shard),

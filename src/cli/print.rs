@@ -165,9 +165,48 @@ pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
                 println!("FAILED: {f}");
             }
         }
+        (
+            Experiment::Film(_),
+            Outcome::Film {
+                runs, references, ..
+            },
+        ) => films(runs, references),
         _ => {}
     }
     verdict_line(exp.name(), outcome.checks(), dir);
+}
+
+/// The film table: σ of each film beside its references, and what each cost.
+fn films(
+    runs: &[crate::protocols::film::FilmRun],
+    references: &crate::protocols::film::FilmReferences,
+) {
+    println!("| H | L_x | sigma | se | cleaving (settled) | P_N bulk | P_pair bulk | particles | steps | wall s | µs/particle-step |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in runs {
+        println!(
+            "| {:.4} | {:.4} | {:.5e} | {:.1e} | {} | {:.3e} | {:.3e} | {} | {} | {:.1} | {:.2} |",
+            r.thickness,
+            r.width,
+            r.sigma,
+            r.sigma_se,
+            sci(r.cleaving_sigma, 4),
+            r.normal_stress_bulk,
+            r.pair_pressure_bulk,
+            r.cost.particles,
+            r.cost.steps,
+            r.cost.wall_s,
+            r.cost.us_per_particle_step
+        );
+        if let Some(f) = &r.failure {
+            println!("FAILED: {f}");
+        }
+    }
+    println!(
+        "continuum estimate {}, perfect-lattice cleave {}",
+        sci(references.continuum, 4),
+        sci(references.lattice_cleave, 4)
+    );
 }
 
 /// "particles N, steps S, wall W s, U us/particle-step[; FAILED: …]".

@@ -28,6 +28,7 @@ fn command(name: &str, file: &str, root: &Path, quiet: bool, threads: Option<u16
         "droplet" => Command::Droplet(run),
         "oscillate" => Command::Oscillate(run),
         "taylor-green" => Command::TaylorGreen(run),
+        "film" => Command::Film(run),
         "converge" => Command::Converge(run),
         "stability" => Command::Stability(run),
         "map" => Command::Map { run, shard: None },

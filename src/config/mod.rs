@@ -1,6 +1,7 @@
 //! Experiment files: serde types (unknown fields refused) and validation into runnable settings.
 
 pub mod droplet;
+pub mod film;
 pub mod map;
 pub mod memory;
 pub mod patch;

@@ -11,11 +11,11 @@ use crate::engine::settings::{SolverSettings, ViscousIntegration, ViscousOperato
 /// (dotted field path, reason).
 pub type Refusal = (String, String);
 
-fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, Refusal> {
+pub(super) fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, Refusal> {
     Err((field.into(), reason.into()))
 }
 
-fn positive(field: &str, x: f64) -> Result<(), Refusal> {
+pub(super) fn positive(field: &str, x: f64) -> Result<(), Refusal> {
     if !x.is_finite() {
         return refuse(field, format!("must be a finite number (got {x})"));
     }
@@ -28,7 +28,7 @@ fn positive(field: &str, x: f64) -> Result<(), Refusal> {
     Ok(())
 }
 
-fn in_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Refusal> {
+pub(super) fn in_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Refusal> {
     if !(x.is_finite() && x > lo && x <= hi) {
         return refuse(field, format!("must lie in ({lo}, {hi}] (got {x})"));
     }
@@ -94,14 +94,14 @@ pub fn name(name: &str) -> Result<(), Refusal> {
     Ok(())
 }
 
-fn dimension(d: usize) -> Result<(), Refusal> {
+pub(super) fn dimension(d: usize) -> Result<(), Refusal> {
     if d != 2 && d != 3 {
         return refuse("dimension", format!("must be 2 or 3 (got {d})"));
     }
     Ok(())
 }
 
-fn kernel(k: &KernelConfig) -> Result<(), Refusal> {
+pub(super) fn kernel(k: &KernelConfig) -> Result<(), Refusal> {
     if !(k.h_over_dx.is_finite() && (1.0..=3.0).contains(&k.h_over_dx)) {
         return refuse(
             "kernel.h_over_dx",
@@ -131,12 +131,12 @@ fn threads(t: Option<usize>) -> Result<(), Refusal> {
 
 /// How many runs of an experiment with `units` units go at once on `threads` (all cores by
 /// default).
-fn concurrent(units: usize, threads: Option<usize>) -> usize {
+pub(super) fn concurrent(units: usize, threads: Option<usize>) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     units.min(threads.unwrap_or(cores)).max(1)
 }
 
-fn non_negative(field: &str, x: f64) -> Result<(), Refusal> {
+pub(super) fn non_negative(field: &str, x: f64) -> Result<(), Refusal> {
     if !(x.is_finite() && x >= 0.0) {
         return refuse(field, format!("must be a finite number ≥ 0 (got {x})"));
     }
@@ -398,16 +398,7 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
             );
         }
     }
-    let fs = &e.free_surface;
-    if !(fs.threshold.is_finite() && fs.threshold > 0.0 && fs.threshold < 1.0) {
-        return refuse(
-            "free_surface.threshold",
-            format!(
-                "must lie in (0, 1): it is a fraction of the full Shepard sum (got {})",
-                fs.threshold
-            ),
-        );
-    }
+    free_surface(&e.free_surface)?;
     if oscillating {
         let o = &e.oscillation;
         if o.mode != 2 {
@@ -490,6 +481,20 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     )
 }
 
+/// The free-surface block: the detection threshold is a fraction of the full Shepard sum.
+pub(super) fn free_surface(fs: &crate::engine::free_surface::FreeSurface) -> Result<(), Refusal> {
+    if !(fs.threshold.is_finite() && fs.threshold > 0.0 && fs.threshold < 1.0) {
+        return refuse(
+            "free_surface.threshold",
+            format!(
+                "must lie in (0, 1): it is a fraction of the full Shepard sum (got {})",
+                fs.threshold
+            ),
+        );
+    }
+    Ok(())
+}
+
 /// The polymer block: λ > 0, η_p ≥ 0, and a solver that integrates it (its implicit part
 /// joins the Crank–Nicolson viscous solve with the Laplacian operator).
 fn polymer(fluid: &FluidConfig, s: &SolverSettings) -> Result<(), Refusal> {
@@ -514,7 +519,7 @@ fn polymer(fluid: &FluidConfig, s: &SolverSettings) -> Result<(), Refusal> {
 }
 
 /// The PIF block: S ≥ 0, φ > 0, 0 < x2 ≤ the kernel support and below half the box.
-fn pif(p: &Option<super::PifConfig>, support: f64, box_min: f64) -> Result<(), Refusal> {
+pub(super) fn pif(p: &Option<super::PifConfig>, support: f64, box_min: f64) -> Result<(), Refusal> {
     let Some(p) = p else {
         return Ok(());
     };
@@ -548,7 +553,7 @@ fn pif(p: &Option<super::PifConfig>, support: f64, box_min: f64) -> Result<(), R
     Ok(())
 }
 
-fn output(o: &super::OutputConfig) -> Result<(), Refusal> {
+pub(super) fn output(o: &super::OutputConfig) -> Result<(), Refusal> {
     if o.snapshot_every == Some(0) {
         return refuse(
             "output.snapshot_every",

@@ -1,9 +1,12 @@
 //! The periodic box: wrapping and minimum-image separations.
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 /// Vector in D dimensions (length or velocity units by context).
 pub type Vect<const D: usize> = SVector<f64, D>;
+
+/// D×D tensor (units by context: stress, virial, velocity gradient).
+pub type Tensor<const D: usize> = SMatrix<f64, D, D>;
 
 /// A box periodic in every direction, spanning [0, L_k) along axis k.
 #[derive(Clone, Copy, Debug)]

@@ -1,7 +1,7 @@
 //! The explicit force terms of the predictor, behind one trait the engine calls once per step
 //! for the whole fluid. Models live in `physics/`; the engine knows only this interface.
 
-use super::domain::Vect;
+use super::domain::{Tensor, Vect};
 use super::kernel::WendlandC4;
 use super::neighbours::Pairs;
 
@@ -55,9 +55,11 @@ pub trait ForceModel<const D: usize>: Send + Sync + std::fmt::Debug {
     /// Add the pressure (pressure units) this model imposes on free-surface particles, whose
     /// PPE rows are Dirichlet conditions (`ctx.surface` flags them); none by default.
     fn add_surface_pressure(&self, _ctx: &ForceContext<'_, D>, _p: &mut [f64]) {}
-    /// Add each particle's share of the pair virial, ½ Σ_j r_ij·F_ij (energy), for models
-    /// that are pair forces; the mechanical pressure of a region is p + Σ w_i/(d N V).
-    fn add_virial(&self, _ctx: &ForceContext<'_, D>, _w: &mut [f64]) {}
+    /// Add each particle's share of the pair virial tensor, ½ Σ_j r_ij ⊗ F_ij (energy), for
+    /// models that are pair forces (F_ij the force on i from j, r_ij = r_i − r_j): the
+    /// mechanical pressure of a region is p + tr Σ w_i/(d N V), and the anisotropy of the
+    /// sum across a film is its surface tension.
+    fn add_virial(&self, _ctx: &ForceContext<'_, D>, _w: &mut [Tensor<D>]) {}
     /// A time-step limit of the model's own (time), e.g. the capillary limit; none by default.
     fn timestep_limit(&self, _density: f64, _h: f64) -> f64 {
         f64::INFINITY

@@ -2,7 +2,7 @@
 //! shifting. Which force terms run is decided only by the list the scene hands in.
 
 pub use super::breakdown::Breakdown;
-use super::domain::{PeriodicBox, Vect};
+use super::domain::{PeriodicBox, Tensor, Vect};
 use super::force::{ForceContext, ForceModel};
 use super::free_surface::{self, FreeSurface, PressureAt};
 use super::kernel::WendlandC4;
@@ -307,9 +307,22 @@ impl<const D: usize> Simulation<D> {
     /// last step's pairs: Σ_i ½ Σ_j r_ij·F_ij / (d N V). The PPE pressure of a fluid with pair
     /// forces is only part of its mechanical pressure; this is the rest. 0 with no pair force.
     pub fn virial_pressure(&self, select: impl Fn(usize) -> bool) -> f64 {
+        let w = self.virials();
+        let (sum, count) = (0..w.len())
+            .filter(|&i| select(i))
+            .fold((0.0, 0usize), |(s, c), i| (s + w[i].trace(), c + 1));
+        if count == 0 {
+            return 0.0;
+        }
+        sum / (D as f64 * count as f64 * self.volume)
+    }
+
+    /// Each particle's share of the pair-force virial tensor, ½ Σ_j r_ij ⊗ F_ij (energy),
+    /// from the last step's pairs; empty before the first step, zeros with no pair force.
+    pub fn virials(&self) -> Vec<Tensor<D>> {
         let n = self.len();
         if self.work.pairs.len() != n {
-            return 0.0;
+            return Vec::new();
         }
         let ctx = ForceContext {
             pos: &self.pos,
@@ -325,17 +338,11 @@ impl<const D: usize> Simulation<D> {
             shepard_gradient: (self.free_surface.is_some() && self.work.normal.len() == n)
                 .then_some(self.work.normal.as_slice()),
         };
-        let mut w = vec![0.0; n];
+        let mut w = vec![Tensor::<D>::zeros(); n];
         for f in &self.forces {
             f.add_virial(&ctx, &mut w);
         }
-        let (sum, count) = (0..n)
-            .filter(|&i| select(i))
-            .fold((0.0, 0usize), |(s, c), i| (s + w[i], c + 1));
-        if count == 0 {
-            return 0.0;
-        }
-        sum / (D as f64 * count as f64 * self.volume)
+        w
     }
 
     /// Neighbour pairs of the last step (empty before the first).

@@ -37,6 +37,12 @@ pub fn write_tables(exp: &Experiment, outcome: &Outcome, dir: &Path) -> Result<(
         (Experiment::TaylorGreen(e), Outcome::TaylorGreen { run, .. }) => {
             super::taylor_green::write(e, run, dir)
         }
+        (
+            Experiment::Film(e),
+            Outcome::Film {
+                runs, references, ..
+            },
+        ) => super::film::write(e, runs, references, dir),
         _ => Ok(()),
     }
 }
@@ -56,6 +62,9 @@ pub fn summary(exp: &Experiment, file: &str, outcome: &Outcome) -> Summary {
         Outcome::StaticDroplet { fit, .. } => Details::StaticDroplet { fit: *fit },
         Outcome::OscillatingDroplet { .. } => Details::OscillatingDroplet,
         Outcome::TaylorGreen { .. } => Details::TaylorGreen,
+        Outcome::Film { references, .. } => Details::Film {
+            references: *references,
+        },
     };
     Summary::new(
         exp.name(),

@@ -6,6 +6,7 @@ pub mod bench;
 pub mod convergence;
 pub mod droplet;
 pub mod experiment;
+pub mod film;
 pub mod map;
 pub mod saos;
 pub mod stability;

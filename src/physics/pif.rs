@@ -3,7 +3,7 @@
 //! f(r) = S [(r − q)²/p − 1] for r ≤ x2 and 0 beyond, p = (x2 − q)²,
 //! q = x2 sqrt(1 + φ)/(1 + sqrt(1 + φ)), so that f(0) = φS, f(q) = −S and f(x2) = 0.
 
-use crate::engine::domain::Vect;
+use crate::engine::domain::{Tensor, Vect};
 use crate::engine::force::{ForceContext, ForceModel};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -43,6 +43,18 @@ impl Pif {
         self.strength * ((r - q).powi(2) / p - 1.0)
     }
 
+    /// Pair potential u(r) = ∫_r^x2 f(s) ds (energy): zero at x2 and beyond, negative where
+    /// the pair attracts on balance.
+    pub fn potential(&self, r: f64) -> f64 {
+        if r >= self.range {
+            return 0.0;
+        }
+        let q = self.q();
+        let p = (self.range - q).powi(2);
+        let anti = |s: f64| self.strength * ((s - q).powi(3) / (3.0 * p) - s);
+        anti(self.range) - anti(r)
+    }
+
     /// Pair stiffness max|f′| = 2S/(x2 − q) (force/length), reached at r = x2.
     pub fn stiffness(&self) -> f64 {
         2.0 * self.strength / (self.range - self.q())
@@ -70,18 +82,17 @@ impl<const D: usize> ForceModel<D> for Pif {
         });
     }
 
-    /// r_ij·F_ij = r f(r) for a central pair force.
-    fn add_virial(&self, ctx: &ForceContext<'_, D>, w: &mut [f64]) {
+    /// r_ij ⊗ F_ij = r_ij ⊗ r_ij f(r)/r for a central pair force.
+    fn add_virial(&self, ctx: &ForceContext<'_, D>, w: &mut [Tensor<D>]) {
         let pairs = ctx.pairs;
         w.par_iter_mut().enumerate().for_each(|(i, wi)| {
-            *wi += 0.5
-                * pairs
-                    .range(i)
-                    .map(|k| {
-                        let r = pairs.rij[k].norm();
-                        r * self.pair_force(r)
-                    })
-                    .sum::<f64>();
+            for k in pairs.range(i) {
+                let rij = pairs.rij[k];
+                let r = rij.norm();
+                if r > 0.0 && r <= self.range {
+                    *wi += rij * rij.transpose() * (0.5 * self.pair_force(r) / r);
+                }
+            }
         });
     }
 
@@ -141,6 +152,25 @@ impl Pif {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn potential_is_minus_the_antiderivative_of_the_force() {
+        let p = Pif {
+            strength: 0.7,
+            range: 0.2,
+            ratio: 2.0,
+            mass: 1.0,
+        };
+        // u(r) − u(r + δ) = ∫_r^{r+δ} f ≈ δ f(r + δ/2), and u vanishes at and beyond x2.
+        let d = 1e-5;
+        for k in 1..20 {
+            let r = 0.01 * k as f64;
+            let du = p.potential(r) - p.potential(r + d);
+            assert!((du / d - p.pair_force(r + 0.5 * d)).abs() < 1e-7, "r = {r}");
+        }
+        assert_eq!(p.potential(0.2), 0.0);
+        assert_eq!(p.potential(0.3), 0.0);
+    }
 
     #[test]
     fn moments_match_quadrature() {

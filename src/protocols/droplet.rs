@@ -12,26 +12,34 @@ use std::f64::consts::PI;
 /// The force models of the experiment: the surface-tension model (none, CSF or PISMF) and the
 /// fluid's PIF, which serves as PISMF's cohesion term (seed eq. 60; K_ij = 1 at uniform density).
 pub fn forces<const D: usize>(exp: &DropletExperiment) -> Vec<Box<dyn ForceModel<D>>> {
-    let mut forces = surface_forces::<D>(exp);
+    let mut forces = surface_forces::<D>(
+        &exp.surface_tension,
+        exp.kernel.h_over_dx,
+        exp.solver.capillary_factor,
+    );
     forces.extend(super::pif_force::<D>(&exp.fluid, exp.droplet.spacing));
     forces
 }
 
-fn surface_forces<const D: usize>(exp: &DropletExperiment) -> Vec<Box<dyn ForceModel<D>>> {
-    let support_over_l0 = 2.0 * exp.kernel.h_over_dx;
+/// The surface-tension model's force (none, CSF or PISMF) with kernel h/L0 `h_over_dx` and the
+/// capillary time-step factor.
+pub fn surface_forces<const D: usize>(
+    model: &SurfaceTensionConfig,
+    h_over_dx: f64,
+    capillary_factor: f64,
+) -> Vec<Box<dyn ForceModel<D>>> {
+    let support_over_l0 = 2.0 * h_over_dx;
     // Lattice neighbours inside the support: the volume of a d-ball of radius 2h/L0.
     let neighbours = if D == 2 {
         PI * support_over_l0.powi(2)
     } else {
         4.0 / 3.0 * PI * support_over_l0.powi(3)
     };
-    match exp.surface_tension {
+    match *model {
         SurfaceTensionConfig::None => Vec::new(),
-        SurfaceTensionConfig::Csf { sigma, curvature } => vec![Box::new(Csf::new(
-            sigma,
-            curvature,
-            exp.solver.capillary_factor,
-        ))],
+        SurfaceTensionConfig::Csf { sigma, curvature } => {
+            vec![Box::new(Csf::new(sigma, curvature, capillary_factor))]
+        }
         SurfaceTensionConfig::Pismf { gamma } => vec![Box::new(Pismf { gamma, neighbours })],
     }
 }

@@ -4,6 +4,7 @@
 //! against references. Protocols write no files: snapshots go to the sink the caller hands in.
 
 pub mod droplet;
+pub mod film;
 pub mod oscillating_droplet;
 pub mod saos;
 pub mod static_droplet;

@@ -74,10 +74,11 @@ impl Entry {
 }
 
 /// Order in which protocols appear.
-pub const KIND_ORDER: [&str; 9] = [
+pub const KIND_ORDER: [&str; 10] = [
     "saos",
     "static_droplet",
     "oscillating_droplet",
+    "film",
     "taylor_green",
     "map",
     "tune",

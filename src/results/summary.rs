@@ -70,6 +70,11 @@ pub enum Details {
     OscillatingDroplet,
     /// The Taylor–Green vortex.
     TaylorGreen,
+    /// Planar films.
+    Film {
+        /// The pair law's references.
+        references: crate::protocols::film::FilmReferences,
+    },
     /// A convergence ladder.
     Convergence {
         /// The protocol.
@@ -105,6 +110,7 @@ impl Details {
             Self::StaticDroplet { .. } => "static_droplet",
             Self::OscillatingDroplet => "oscillating_droplet",
             Self::TaylorGreen => "taylor_green",
+            Self::Film { .. } => "film",
             Self::Convergence { .. } => "convergence",
             Self::Stability { .. } => "stability",
             Self::Map { .. } => "map",

@@ -7,7 +7,7 @@ use crate::engine::driver::{Flow, TimeStep};
 use crate::engine::isph::{Simulation, StepReport};
 use crate::engine::timestep::TimestepLimits;
 use crate::experiment::Experiment;
-use crate::protocols::{droplet, saos, RunContext};
+use crate::protocols::{droplet, film, saos, RunContext};
 use crate::results::summary::CaseOutcome;
 use crate::results::{Check, Cost};
 use crate::runner::{run_units, Plan, Record};
@@ -209,6 +209,19 @@ pub fn run_case(case: &StabilityCase, exp: &Experiment, ctx: &RunContext<'_>) ->
             match e.dimension {
                 3 => go::<3>(e, perturbed, case, ctx),
                 _ => go::<2>(e, perturbed, case, ctx),
+            }
+        }
+        Experiment::Film(e) => {
+            let base = e.cases()[0];
+            match e.dimension {
+                3 => {
+                    let (sim, u) = film::build::<3>(e, base);
+                    drive(sim, case, u, f64::INFINITY, ctx)
+                }
+                _ => {
+                    let (sim, u) = film::build::<2>(e, base);
+                    drive(sim, case, u, f64::INFINITY, ctx)
+                }
             }
         }
     }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 22] = [
+pub const BUNDLED: [(&str, &str); 23] = [
     ("sweep", "experiments/saos.json"),
     ("sweep", "experiments/saos_3d.json"),
     ("sweep", "experiments/saos_oldroyd_b.json"),
@@ -15,6 +15,7 @@ pub const BUNDLED: [(&str, &str); 22] = [
     ("oscillate", "experiments/droplet_oscillating.json"),
     ("oscillate", "experiments/droplet_adami.json"),
     ("oscillate", "experiments/droplet_oscillating_3d.json"),
+    ("film", "experiments/film.json"),
     ("taylor-green", "experiments/taylor_green.json"),
     ("converge", "experiments/convergence.json"),
     ("converge", "experiments/convergence_oldroyd_b.json"),

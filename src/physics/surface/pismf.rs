@@ -11,7 +11,7 @@
 //! particles without a cohesion force.) With uniform density K_ij = 2ρ0/(ρ_i + ρ_j) = 1. γ is a coefficient: the surface tension it produces is measured
 //! by the droplet protocols.
 
-use crate::engine::domain::Vect;
+use crate::engine::domain::{Tensor, Vect};
 use crate::engine::force::{ForceContext, ForceModel};
 use rayon::prelude::*;
 
@@ -43,18 +43,17 @@ impl<const D: usize> ForceModel<D> for Pismf {
         });
     }
 
-    /// r_ij·F_ij with F_ij = −γ m (n_i − n_j): the pair is not central, but its virial still
-    /// adds to the mechanical pressure.
-    fn add_virial(&self, ctx: &ForceContext<'_, D>, w: &mut [f64]) {
+    /// r_ij ⊗ F_ij with F_ij = −γ m (n_i − n_j): the pair is not central (the tensor is not
+    /// symmetric), but it is a pair force, so its virial is the pair's share of the stress.
+    fn add_virial(&self, ctx: &ForceContext<'_, D>, w: &mut [Tensor<D>]) {
         let pairs = ctx.pairs;
         let g = ctx.shepard_gradient();
         let (h, m) = (ctx.kernel.h, ctx.density * ctx.volume);
         w.par_iter_mut().enumerate().for_each(|(i, wi)| {
-            let s: f64 = pairs
-                .range(i)
-                .map(|k| pairs.rij[k].dot(&((g[i] - g[pairs.j[k] as usize]) * h)))
-                .sum();
-            *wi -= 0.5 * self.gamma * m * s;
+            for k in pairs.range(i) {
+                let f = (g[i] - g[pairs.j[k] as usize]) * (-self.gamma * m * h);
+                *wi += pairs.rij[k] * f.transpose() * 0.5;
+            }
         });
     }
 

@@ -131,7 +131,8 @@ pub fn run_point(
             Experiment::StaticDroplet(e) | Experiment::OscillatingDroplet(e) => {
                 (e.droplet.spacing, e.fluid.density)
             }
-            Experiment::TaylorGreen(_) => continue,
+            // Maps measure σ of films in a later step; today films are not map measurements.
+            Experiment::TaylorGreen(_) | Experiment::Film(_) => continue,
         };
         let d = exp.dimension();
         let (law, n) = pif_law(&pif, l0, d, density);
@@ -199,7 +200,7 @@ pub fn run_point(
                     ..virial.clone()
                 });
             }
-            Outcome::TaylorGreen { .. } => {}
+            Outcome::TaylorGreen { .. } | Outcome::Film { .. } => {}
         }
     }
     PointRecord {

@@ -1,0 +1,201 @@
+//! The planar film: σ of a PIF fluid from the pressure-tensor anisotropy, against sums of the
+//! same bonds computed independently (a brute-force Python sum over a 12-row film, recorded
+//! here), on the bundled file and on films in other units and in 3D; and its refusals.
+
+mod common;
+
+use rheo::experiment::{Experiment, Outcome, Protocol};
+use rheo::protocols::RunContext;
+use rheo::results::check::Verdict;
+
+/// Run a film experiment given as JSON text.
+fn run_film(text: &str) -> Outcome {
+    let exp = common::experiment(Protocol::Film, text);
+    assert!(matches!(exp, Experiment::Film(_)));
+    exp.run(&RunContext::default())
+}
+
+/// The runs of a film outcome.
+fn runs(o: &Outcome) -> &[rheo::protocols::film::FilmRun] {
+    match o {
+        Outcome::Film { runs, .. } => runs,
+        _ => unreachable!(),
+    }
+}
+
+/// A film on its lattice: its σ is the lattice's surface stress. Independent sum (Python,
+/// every ordered pair of a 12-row film of the law S 0.03, x2 0.06, φ 3 at L0 1/32):
+/// 0.012128906; and its cleaving energy 0.019164648 (the row-cut sum of
+/// shared/reference/pif_sigma.py's construction): the film's mechanical σ is 37% below its
+/// surface energy, because it is a lattice, not a liquid.
+#[test]
+fn bundled_film_has_the_surface_stress_of_its_lattice() {
+    let text = std::fs::read_to_string(common::bundled("film.json")).unwrap();
+    let o = run_film(&text);
+    for c in o.checks() {
+        println!("{:?} {} error {:?}", c.verdict, c.check, c.error);
+    }
+    assert!(o.checks().iter().all(|c| c.verdict.is_ok()));
+    for r in runs(&o) {
+        assert!(r.failure.is_none(), "{:?}", r.failure);
+        assert!((r.sigma / 0.012128906 - 1.0).abs() < 1e-6, "σ {}", r.sigma);
+        let cleave = r.cleaving_sigma.unwrap();
+        assert!((cleave / 0.019164648 - 1.0).abs() < 1e-6, "cleave {cleave}");
+        // Mechanical equilibrium: P_N ≈ 0 where the pair pressure is −2.07.
+        assert!(r.normal_stress_bulk.abs() < 1e-6 * r.pair_pressure_bulk.abs());
+        assert!(r.pair_pressure_bulk < -2.0);
+    }
+    // The profile integrates to 2σ (its bins hold every particle).
+    let r = &runs(&o)[0];
+    let integral: f64 =
+        r.profile.iter().map(|b| b.pn_minus_pt).sum::<f64>() * (r.profile[1].y - r.profile[0].y);
+    assert!(
+        (integral / (2.0 * r.sigma) - 1.0).abs() < 1e-9,
+        "{integral}"
+    );
+}
+
+/// Other units: ρ 1000, μ 5, L0 0.01, S 0.5, x2 = 1.8 L0, φ 2. Independent sum (Python, as
+/// above): 0.23852479. (A law reaching the 2 L0 shell, x2 = 2.5 L0, restructures the film:
+/// 0.13 L0 RMS off its lattice and P_N at −27% of the pair pressure after 0.5 time units.)
+#[test]
+fn film_in_other_units() {
+    let o = run_film(
+        r#"{"name": "t", "dimension": 2,
+            "fluid": {"density": 1000.0, "viscosity": 5.0,
+                      "pif": {"strength": 0.5, "range": 0.018, "ratio": 2}},
+            "film": {"spacing": 0.01, "thickness": [0.12, 0.16], "width": [0.06, 0.08]},
+            "settle": {"duration": 0.5, "samples": 16}}"#,
+    );
+    assert!(
+        o.checks().iter().all(|c| c.verdict.is_ok()),
+        "{:?}",
+        o.checks()
+    );
+    for r in runs(&o) {
+        assert!((r.sigma / 0.23852479 - 1.0).abs() < 1e-6, "σ {}", r.sigma);
+    }
+}
+
+/// 3D: the tangential pressure is the mean over x and z. Independent sum (Python, as above,
+/// with r_t² the mean over the two tangential axes) for S 0.005, x2 0.12 = 1.92 L0, φ 3 at
+/// L0 1/16: 0.086424536. (With x2 = 2.88 L0 and S 0.02 the film ran away by t = 0.14.)
+#[test]
+fn film_in_three_dimensions() {
+    let o = run_film(
+        r#"{"name": "t", "dimension": 3,
+            "fluid": {"density": 1.0, "viscosity": 0.1,
+                      "pif": {"strength": 0.005, "range": 0.12, "ratio": 3}},
+            "film": {"spacing": 0.0625, "thickness": [0.75], "width": [0.375]},
+            "settle": {"duration": 0.2, "samples": 8}}"#,
+    );
+    assert!(
+        o.checks().iter().all(|c| c.verdict.is_ok()),
+        "{:?}",
+        o.checks()
+    );
+    let r = &runs(&o)[0];
+    assert!((r.sigma / 0.086424536 - 1.0).abs() < 1e-6, "σ {}", r.sigma);
+}
+
+/// A film started off its lattice is no longer judged by the lattice: its σ is set by the
+/// arrangement it settles in, and the liquid references (cleaving, continuum) judge it.
+#[test]
+fn a_disordered_film_is_judged_as_a_liquid() {
+    let o = run_film(
+        r#"{"name": "t", "dimension": 2,
+            "fluid": {"density": 1.0, "viscosity": 0.05,
+                      "pif": {"strength": 0.03, "range": 0.06, "ratio": 3}},
+            "film": {"spacing": 0.03125, "thickness": [0.5], "width": [0.25],
+                     "disorder": 0.1},
+            "settle": {"duration": 1.0}}"#,
+    );
+    let r = &runs(&o)[0];
+    assert!(r.failure.is_none(), "{:?}", r.failure);
+    assert!(r.lattice_displacement_rms > 1e-3);
+    let verdict = |what: &str| {
+        o.checks()
+            .iter()
+            .find(|c| c.check.contains(what))
+            .unwrap()
+            .verdict
+    };
+    assert_eq!(verdict("square lattice"), Verdict::NoReference);
+    assert_ne!(verdict("cleaving"), Verdict::NoReference);
+    assert_ne!(verdict("continuum"), Verdict::NoReference);
+}
+
+/// Each refusal names its field, exits 2 and makes no folder.
+#[test]
+fn bad_films_are_refused_by_name() {
+    let good = r#"{"name": "t", "dimension": 2,
+        "fluid": {"density": 1.0, "viscosity": 0.05,
+                  "pif": {"strength": 0.03, "range": 0.06, "ratio": 3}},
+        "film": {"spacing": 0.03125, "thickness": [0.5], "width": [0.25]}"#;
+    let cases = [
+        (
+            r#""thickness": [0.3]"#,
+            "film.thickness[0]",
+            "thinner than 4 kernel supports",
+        ),
+        (
+            r#""width": [0.15625]"#,
+            "film.width[0]",
+            "narrower than 2 kernel supports",
+        ),
+        (
+            r#""width": [0.26]"#,
+            "film.width[0]",
+            "whole number of spacings",
+        ),
+        (r#""disorder": 0.5"#, "film.disorder", "[0, 0.3]"),
+        (r#""vacuum": 0.05"#, "film.vacuum", "kernel support"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let check = |text: String, field: &str, reason: &str| {
+        let file = dir.path().join("f.json");
+        std::fs::write(&file, text).unwrap();
+        let out = dir.path().join("out");
+        let o = common::run("film", &file, &out, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{field}: {err}");
+        assert!(
+            err.contains(field) && err.contains(reason),
+            "{field}: {err}"
+        );
+        assert!(!out.exists());
+    };
+    for (patch, field, reason) in cases {
+        let key = patch.split(':').next().unwrap();
+        let text = if good.contains(key) {
+            let start = good.find(key).unwrap();
+            let end = start + good[start..].find(']').unwrap() + 1;
+            format!("{}{}{}}}", &good[..start], patch, &good[end..])
+        } else {
+            good.replacen(
+                "\"width\": [0.25]",
+                &format!("\"width\": [0.25], {patch}"),
+                1,
+            ) + "}"
+        };
+        check(text, field, reason);
+    }
+    check(
+        good.replace(
+            r#""pif": {"strength": 0.03, "range": 0.06, "ratio": 3}"#,
+            r#""polymer": null"#,
+        ) + "}",
+        "fluid.pif",
+        "has none",
+    );
+    check(
+        format!(r#"{good}, "surface_tension": {{"model": "csf", "sigma": 1.0}}}}"#),
+        "surface_tension.model",
+        "flat surface",
+    );
+    check(
+        format!(r#"{good}, "surface_tension": {{"model": "pismf", "gamma": -1.0}}}}"#),
+        "surface_tension.gamma",
+        "≥ 0",
+    );
+}
