@@ -1,12 +1,10 @@
 //! Planar-film surface tension: the exact cleaving energy of a perfect square (cubic) lattice
 //! for a pair potential, and the block-averaged standard error of a correlated time series.
 
-/// Cleaving energy per unit area of the square (d = 2) or cubic (d = 3) lattice of spacing
-/// `l0` split between two lattice rows (planes), for the pair potential `u` (energy, zero
-/// beyond `range`): σ = −(1/2) Σ_{bonds crossing the cut} u(r) per unit area (energy/length^(d−1)).
-/// Splitting makes two surfaces; each bond with a vertical offset of m rows crosses the cut m
-/// times per lateral site.
-pub fn square_lattice_cleave(dim: usize, l0: f64, range: f64, u: impl Fn(f64) -> f64) -> f64 {
+/// Σ over the lattice bonds crossing a cut between two rows (planes), per unit area, of
+/// g(r, r_n², r_t²) (r_t² the mean square over the d − 1 tangential axes), for bonds up to
+/// `range`: a bond m rows high crosses the cut m times per lateral site.
+fn crossing_bonds(dim: usize, l0: f64, range: f64, g: impl Fn(f64, f64, f64) -> f64) -> f64 {
     let k = (range / l0).ceil() as i64 + 1;
     let lateral: Vec<f64> = if dim == 2 {
         (-k..=k).map(|i| (i * i) as f64).collect()
@@ -15,48 +13,40 @@ pub fn square_lattice_cleave(dim: usize, l0: f64, range: f64, u: impl Fn(f64) ->
             .flat_map(|i| (-k..=k).map(move |j| (i * i + j * j) as f64))
             .collect()
     };
-    let mut crossing = 0.0;
+    let mut sum = 0.0;
     for m in 1..=k {
         for &s2 in &lateral {
             let r = l0 * (s2 + (m * m) as f64).sqrt();
             if r <= range {
-                crossing += m as f64 * u(r);
+                let rn2 = (m * m) as f64 * l0 * l0;
+                let rt2 = s2 * l0 * l0 / (dim - 1) as f64;
+                sum += m as f64 * g(r, rn2, rt2);
             }
         }
     }
-    -0.5 * crossing / l0.powi(dim as i32 - 1)
+    sum / l0.powi(dim as i32 - 1)
+}
+
+/// Cleaving energy per unit area of the square (d = 2) or cubic (d = 3) lattice of spacing
+/// `l0` split between two lattice rows (planes), for the pair potential `u` (energy, zero
+/// beyond `range`): σ = −(1/2) Σ_{bonds crossing the cut} u(r) per unit area (energy/length^(d−1)).
+/// Splitting makes two surfaces, hence the half.
+pub fn square_lattice_cleave(dim: usize, l0: f64, range: f64, u: impl Fn(f64) -> f64) -> f64 {
+    -0.5 * crossing_bonds(dim, l0, range, |r, _, _| u(r))
 }
 
 /// Surface stress of the same lattice for the central pair force `f` (force, f > 0 repulsive,
 /// zero beyond `range`): the Kirkwood–Buff anisotropy the missing bonds leave,
-/// σ = −(1/2) Σ_{bonds crossing the cut} (r_n² − r_t²) f(r)/r per unit area, r_t² the mean
-/// square over the d − 1 tangential axes (energy/length^(d−1)). For a liquid (a uniform pair
-/// distribution) it equals the cleaving energy; for a lattice it does not (Shuttleworth).
+/// σ = −(1/2) Σ_{bonds crossing the cut} (r_n² − r_t²) f(r)/r per unit area
+/// (energy/length^(d−1)). For a liquid (a uniform pair distribution) it equals the cleaving
+/// energy; for a lattice it does not (Shuttleworth).
 pub fn square_lattice_surface_stress(
     dim: usize,
     l0: f64,
     range: f64,
     f: impl Fn(f64) -> f64,
 ) -> f64 {
-    let k = (range / l0).ceil() as i64 + 1;
-    let lateral: Vec<f64> = if dim == 2 {
-        (-k..=k).map(|i| (i * i) as f64).collect()
-    } else {
-        (-k..=k)
-            .flat_map(|i| (-k..=k).map(move |j| (i * i + j * j) as f64))
-            .collect()
-    };
-    let mut crossing = 0.0;
-    for m in 1..=k {
-        for &s2 in &lateral {
-            let r = l0 * (s2 + (m * m) as f64).sqrt();
-            if r <= range {
-                let (rn2, rt2) = ((m * m) as f64 * l0 * l0, s2 * l0 * l0 / (dim - 1) as f64);
-                crossing += m as f64 * (rn2 - rt2) * f(r) / r;
-            }
-        }
-    }
-    -0.5 * crossing / l0.powi(dim as i32 - 1)
+    -0.5 * crossing_bonds(dim, l0, range, |r, rn2, rt2| (rn2 - rt2) * f(r) / r)
 }
 
 /// Mean of `x` and its standard error from `blocks` equal block means (the spread of block
