@@ -193,9 +193,11 @@ fn bad_films_are_refused_by_name() {
         "surface_tension.model",
         "flat surface",
     );
-    check(
-        format!(r#"{good}, "surface_tension": {{"model": "pismf", "gamma": -1.0}}}}"#),
-        "surface_tension.gamma",
-        "≥ 0",
-    );
+    for model in ["pismf", "pismf_energy"] {
+        check(
+            format!(r#"{good}, "surface_tension": {{"model": "{model}", "gamma": -1.0}}}}"#),
+            "surface_tension.gamma",
+            "≥ 0",
+        );
+    }
 }

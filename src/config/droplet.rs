@@ -21,9 +21,15 @@ pub enum SurfaceTensionConfig {
         #[serde(default)]
         curvature: CurvatureMethod,
     },
-    /// Particle interaction surface minimisation force with coefficient γ (1/time²).
+    /// Particle interaction surface minimisation force with coefficient γ (1/time²):
+    /// Akinci's −γ m (n_i − n_j), not the gradient of an energy (it can ring).
     Pismf {
         /// Coefficient γ; the σ it yields is measured.
+        gamma: f64,
+    },
+    /// Energy-based PISMF: the force −∂E/∂x of E = (γ/2) Σ_k |n_k|² (γ in energy units).
+    PismfEnergy {
+        /// Coefficient γ (energy); the σ it yields is measured.
         gamma: f64,
     },
 }
@@ -34,7 +40,7 @@ impl SurfaceTensionConfig {
         match *self {
             Self::None => Some(0.0),
             Self::Csf { sigma, .. } => Some(sigma),
-            Self::Pismf { .. } => None,
+            Self::Pismf { .. } | Self::PismfEnergy { .. } => None,
         }
     }
 
@@ -44,6 +50,7 @@ impl SurfaceTensionConfig {
             Self::None => "none",
             Self::Csf { .. } => "csf",
             Self::Pismf { .. } => "pismf",
+            Self::PismfEnergy { .. } => "pismf_energy",
         }
     }
 }

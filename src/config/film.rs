@@ -99,7 +99,8 @@ pub struct FilmExperiment {
     pub dimension: usize,
     /// The fluid; its PIF is the pair force measured.
     pub fluid: FluidConfig,
-    /// A surface force on top of the PIF: `none` or `pismf` (pair forces); CSF is refused.
+    /// A surface force on top of the PIF: `none`, `pismf` or `pismf_energy` (pair forces); CSF
+    /// is refused.
     #[serde(default = "no_surface_force")]
     pub surface_tension: SurfaceTensionConfig,
     /// The slab.
@@ -190,7 +191,7 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
     }
     match e.surface_tension {
         SurfaceTensionConfig::None => {}
-        SurfaceTensionConfig::Pismf { gamma } => {
+        SurfaceTensionConfig::Pismf { gamma } | SurfaceTensionConfig::PismfEnergy { gamma } => {
             v::non_negative("surface_tension.gamma", gamma)?
         }
         SurfaceTensionConfig::Csf { .. } => {
@@ -200,10 +201,14 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
             )
         }
     }
-    if e.fluid.pif.is_none() && !matches!(e.surface_tension, SurfaceTensionConfig::Pismf { .. }) {
+    let pair_surface_force = matches!(
+        e.surface_tension,
+        SurfaceTensionConfig::Pismf { .. } | SurfaceTensionConfig::PismfEnergy { .. }
+    );
+    if e.fluid.pif.is_none() && !pair_surface_force {
         return v::refuse(
             "fluid.pif",
-            "is required: a film measures the surface tension of pair forces, and this fluid has none (give fluid.pif, or surface_tension {\"model\": \"pismf\"})",
+            "is required: a film measures the surface tension of pair forces, and this fluid has none (give fluid.pif, or surface_tension {\"model\": \"pismf\"} or \"pismf_energy\")",
         );
     }
     v::kernel(&e.kernel)?;

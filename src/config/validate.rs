@@ -352,7 +352,9 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     match e.surface_tension {
         SurfaceTensionConfig::None => {}
         SurfaceTensionConfig::Csf { sigma, .. } => non_negative("surface_tension.sigma", sigma)?,
-        SurfaceTensionConfig::Pismf { gamma } => non_negative("surface_tension.gamma", gamma)?,
+        SurfaceTensionConfig::Pismf { gamma } | SurfaceTensionConfig::PismfEnergy { gamma } => {
+            non_negative("surface_tension.gamma", gamma)?
+        }
     }
     kernel(&e.kernel)?;
     let dr = &e.droplet;

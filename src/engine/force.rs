@@ -60,6 +60,12 @@ pub trait ForceModel<const D: usize>: Send + Sync + std::fmt::Debug {
     /// mechanical pressure of a region is p + tr Σ w_i/(d N V), and the anisotropy of the
     /// sum across a film is its surface tension.
     fn add_virial(&self, _ctx: &ForceContext<'_, D>, _w: &mut [Tensor<D>]) {}
+    /// Whether its force on free-surface particles stays as it is (a force derived from an
+    /// energy, whose balance the pressure condition must not alter) rather than having its
+    /// normal part carried into the surface pressure like a body force; false by default.
+    fn keeps_surface_normal(&self) -> bool {
+        false
+    }
     /// A time-step limit of the model's own (time), e.g. the capillary limit; none by default.
     fn timestep_limit(&self, _density: f64, _h: f64) -> f64 {
         f64::INFINITY

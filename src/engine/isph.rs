@@ -400,7 +400,7 @@ impl<const D: usize> Simulation<D> {
             surface: self.free_surface.map(|_| self.surface.as_slice()),
             shepard_gradient: self.free_surface.map(|_| w.normal.as_slice()),
         };
-        for f in &self.forces {
+        for f in self.forces.iter().filter(|f| !f.keeps_surface_normal()) {
             f.add_acceleration(&ctx, &mut w.acc);
         }
         w.p_surface.clear();
@@ -434,6 +434,16 @@ impl<const D: usize> Simulation<D> {
                     self.fluid.density,
                 );
             }
+        }
+        // Forces derived from an energy keep their normal part on surface particles: carried
+        // into the Dirichlet pressure, it would break their energy balance (measured: a drop
+        // under the energy-based PISMF ran away within t = 0.03).
+        if self.forces.iter().any(|f| f.keeps_surface_normal()) {
+            for f in self.forces.iter().filter(|f| f.keeps_surface_normal()) {
+                f.add_acceleration(&ctx, &mut w.acc);
+            }
+            let a = w.acc.par_iter().map(|a| a.norm()).reduce(|| 0.0, f64::max);
+            self.last_accel_max = self.last_accel_max.max(a);
         }
 
         // The polymer's explicit force joins the others; its implicit part joins the viscosity.

@@ -5,7 +5,8 @@ use crate::config::droplet::{DropletExperiment, Perturbation, SurfaceTensionConf
 use crate::engine::domain::{PeriodicBox, Vect};
 use crate::engine::force::ForceModel;
 use crate::engine::isph::{Simulation, SimulationBuilder};
-use crate::physics::surface::{Csf, Pismf};
+use crate::engine::kernel::WendlandC4;
+use crate::physics::surface::{Csf, Pismf, PismfEnergy};
 use crate::scenes::droplet::{adami_velocity, lattice_drop, mode2_semi_axes};
 use std::f64::consts::PI;
 
@@ -15,17 +16,22 @@ pub fn forces<const D: usize>(exp: &DropletExperiment) -> Vec<Box<dyn ForceModel
     let mut forces = surface_forces::<D>(
         &exp.surface_tension,
         exp.kernel.h_over_dx,
+        exp.droplet.spacing,
+        exp.fluid.density,
         exp.solver.capillary_factor,
     );
     forces.extend(super::pif_force::<D>(&exp.fluid, exp.droplet.spacing));
     forces
 }
 
-/// The surface-tension model's force (none, CSF or PISMF) with kernel h/L0 `h_over_dx` and the
-/// capillary time-step factor.
+/// The surface-tension model's force (none, CSF, PISMF or its energy form) with kernel h/L0
+/// `h_over_dx`, spacing `l0` (length), density (mass/length^d) and the capillary time-step
+/// factor.
 pub fn surface_forces<const D: usize>(
     model: &SurfaceTensionConfig,
     h_over_dx: f64,
+    l0: f64,
+    density: f64,
     capillary_factor: f64,
 ) -> Vec<Box<dyn ForceModel<D>>> {
     let support_over_l0 = 2.0 * h_over_dx;
@@ -41,6 +47,12 @@ pub fn surface_forces<const D: usize>(
             vec![Box::new(Csf::new(sigma, curvature, capillary_factor))]
         }
         SurfaceTensionConfig::Pismf { gamma } => vec![Box::new(Pismf { gamma, neighbours })],
+        SurfaceTensionConfig::PismfEnergy { gamma } => vec![Box::new(PismfEnergy::<D>::new(
+            gamma,
+            WendlandC4::new(h_over_dx * l0),
+            l0,
+            density,
+        ))],
     }
 }
 

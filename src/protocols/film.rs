@@ -277,6 +277,8 @@ pub fn build<const D: usize>(exp: &FilmExperiment, case: FilmCase) -> (Simulatio
     let mut forces = droplet::surface_forces::<D>(
         &exp.surface_tension,
         exp.kernel.h_over_dx,
+        l0,
+        exp.fluid.density,
         exp.solver.capillary_factor,
     );
     forces.extend(super::pif_force::<D>(&exp.fluid, l0));

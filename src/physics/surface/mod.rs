@@ -4,6 +4,8 @@
 
 pub mod csf;
 pub mod pismf;
+pub mod pismf_energy;
 
 pub use csf::{Csf, CurvatureMethod};
 pub use pismf::Pismf;
+pub use pismf_energy::PismfEnergy;
