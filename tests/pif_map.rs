@@ -27,13 +27,19 @@ fn map_text() -> String {
       "experiment": "{}",
       "patch": {{ "surface_tension": {{ "model": "none" }}, "droplet": {{ "radius": 0.3, "spacing": 0.05, "radii": null }},
                  "equilibrium": {{ "duration": 0.05 }} }}
+    }},
+    "film": {{
+      "experiment": "{}",
+      "patch": {{ "film": {{ "spacing": 0.05, "thickness": [0.6], "width": [0.3] }},
+                 "settle": {{ "duration": 0.05, "samples": 8 }} }}
     }}
   }},
   "expect_failures": [ {{ "strength": 50.0, "reason": "S = 50 is far past any stable pair force" }} ],
   "threads": 1
 }}"#,
         common::bundled("saos.json"),
-        common::bundled("droplet_static.json")
+        common::bundled("droplet_static.json"),
+        common::bundled("film.json")
     )
 }
 
@@ -86,7 +92,12 @@ fn shards_merge_to_the_unsharded_map_and_resume_keeps_points() {
         String::from_utf8_lossy(&o.stderr)
     );
     let all = rows(&whole);
-    assert_eq!(all.len(), 18);
+    // Nine points, each a SAOS row, a static row and a film row.
+    assert_eq!(all.len(), 27);
+    assert!(all
+        .iter()
+        .filter(|r| r.measurement == "film" && r.status == "ok")
+        .all(|r| r.sigma.is_some_and(|s| s > 0.0)));
     let failed: Vec<_> = all.iter().filter(|r| r.status == "failed").collect();
     assert!(!failed.is_empty(), "S = 50 was expected to break down");
     assert!(failed
@@ -229,10 +240,11 @@ fn bad_maps_are_refused_with_the_field() {
     refused(
         |v| {
             v["measure"]["static_droplet"] = serde_json::Value::Null;
+            v["measure"]["film"] = serde_json::Value::Null;
             v["grid"][1] = serde_json::json!({ "param": "gamma", "values": [1, 2] });
         },
         "grid[1].param",
-        "needs a droplet measurement",
+        "needs a droplet or film measurement",
     );
     refused(
         |v| v["measure"] = serde_json::json!({}),
@@ -253,6 +265,8 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
     let mut v: serde_json::Value = serde_json::from_str(&map_text()).unwrap();
     v["grid"][0]["values"] = serde_json::json!([0.003, 0.01, 0.03]);
     v["expect_failures"] = serde_json::json!([]);
+    // σ from the static drops here: the tuning loop is what is tested, on the drop's σ.
+    v["measure"]["film"] = serde_json::Value::Null;
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("map.json");
     std::fs::write(&file, v.to_string()).unwrap();

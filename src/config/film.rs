@@ -224,7 +224,8 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
     for (k, &h) in f.thickness.iter().enumerate() {
         let field = format!("film.thickness[{k}]");
         v::positive(&field, h)?;
-        if h < 4.0 * support {
+        // A thickness of exactly 4 supports passes despite the round-off in 2h.
+        if h < 4.0 * support * (1.0 - 1e-9) {
             return v::refuse(
                 field,
                 format!("H = {h} is thinner than 4 kernel supports (4 · 2h = {:.4e}): the film would have no bulk between its two surface layers", 4.0 * support),
@@ -234,7 +235,7 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
     for (k, &w) in f.width.iter().enumerate() {
         let field = format!("film.width[{k}]");
         v::positive(&field, w)?;
-        if w < 2.0 * support {
+        if w < 2.0 * support * (1.0 - 1e-9) {
             return v::refuse(
                 field,
                 format!("L_x = {w} is narrower than 2 kernel supports (2 · 2h = {:.4e}): a particle would meet its own periodic image", 2.0 * support),

@@ -68,6 +68,9 @@ pub struct Measure {
     /// Oscillating drop: σ from the Rayleigh frequency.
     #[serde(default)]
     pub oscillating_droplet: Option<Measurement>,
+    /// Planar film: σ of the pair forces from the pressure-tensor anisotropy (the base film).
+    #[serde(default)]
+    pub film: Option<Measurement>,
 }
 
 /// Points where the map's runs are expected to stop (a regime the method does not hold in),
@@ -188,6 +191,7 @@ pub fn measurements(m: &Measure) -> Vec<(Protocol, &Measurement)> {
         (Protocol::Saos, m.saos.as_ref()),
         (Protocol::StaticDroplet, m.static_droplet.as_ref()),
         (Protocol::OscillatingDroplet, m.oscillating_droplet.as_ref()),
+        (Protocol::Film, m.film.as_ref()),
     ]
     .into_iter()
     .filter_map(|(k, m)| m.map(|m| (k, m)))
@@ -286,7 +290,7 @@ pub fn load_map(path: &Path) -> Result<(PifMap, Vec<Vec<Experiment>>), ConfigErr
         return Err(ConfigError::invalid(
             path,
             "measure",
-            "names nothing to measure: give saos, static_droplet or oscillating_droplet",
+            "names nothing to measure: give saos, static_droplet, oscillating_droplet or film",
         ));
     }
     let has_drop = ms.iter().any(|(k, _)| *k != Protocol::Saos);
@@ -295,7 +299,7 @@ pub fn load_map(path: &Path) -> Result<(PifMap, Vec<Vec<Experiment>>), ConfigErr
             return Err(ConfigError::invalid(
                 path,
                 format!("grid[{k}].param"),
-                "gamma is the PISMF coefficient: it needs a droplet measurement",
+                "gamma is the PISMF coefficient: it needs a droplet or film measurement",
             ));
         }
     }

@@ -193,6 +193,16 @@ pub fn write_assembled(dir: &Path, record: &MapRecord, a: &Assembled) -> Result<
         )?;
         heat("heat_g_storage", "G' at the lowest omega", &plane.g_storage)?;
         heat("heat_sigma", "sigma", &plane.sigma)?;
+        heat(
+            "heat_condition_mu",
+            "condition number of dln(mu_eff, sigma)/dln(p1, p2)",
+            &plane.kappa_mu,
+        )?;
+        heat(
+            "heat_condition_G",
+            "condition number of dln(G, sigma)/dln(p1, p2)",
+            &plane.kappa_modulus,
+        )?;
         write_contours(
             &ContourChart {
                 title: format!("{}: contours of mu_eff and sigma{title_suffix}", map.name),
@@ -220,16 +230,20 @@ pub fn write_assembled(dir: &Path, record: &MapRecord, a: &Assembled) -> Result<
         .jacobian
         .iter()
         .map(|s| {
-            let j = s.jacobian;
+            let (mu, g) = (s.mu.map(|j| j.map(Some)), s.modulus.map(|j| j.map(Some)));
+            let (mu, g) = (mu.unwrap_or([None; 2]), g.unwrap_or([None; 2]));
             vec![
                 ("point".to_string(), Value::from(s.point)),
                 (px.to_string(), s.params[0].into()),
                 (py.to_string(), s.params[1].into()),
-                (format!("dln_mu_dln_{px}"), j[0].into()),
-                (format!("dln_mu_dln_{py}"), j[1].into()),
-                (format!("dln_sigma_dln_{px}"), j[2].into()),
-                (format!("dln_sigma_dln_{py}"), j[3].into()),
-                ("condition_number".to_string(), s.condition_number.into()),
+                (format!("dln_mu_dln_{px}"), opt(mu[0])),
+                (format!("dln_mu_dln_{py}"), opt(mu[1])),
+                (format!("dln_G_dln_{px}"), opt(g[0])),
+                (format!("dln_G_dln_{py}"), opt(g[1])),
+                (format!("dln_sigma_dln_{px}"), s.sigma[0].into()),
+                (format!("dln_sigma_dln_{py}"), s.sigma[1].into()),
+                ("condition_number_mu".to_string(), opt(s.kappa_mu)),
+                ("condition_number_G".to_string(), opt(s.kappa_modulus)),
             ]
         })
         .collect();

@@ -347,9 +347,26 @@ pub fn build(entries: &[Entry], skipped: &[String]) -> Vec<Block> {
         marks,
     ));
     let of = |k: &str| entries.iter().filter(|e| e.kind() == k).collect::<Vec<_>>();
+    // The research question's answer comes first: what the maps' Jacobians say, then their
+    // tables and plots.
+    let maps = of("map");
+    if !maps.is_empty() {
+        out.push(Block::Heading(
+            2,
+            "Tuning rheology and surface tension independently".into(),
+        ));
+        for e in &maps {
+            if let Some(f) = &e.summary.finding {
+                out.push(Block::Text(format!("{}: {f}", e.name())));
+            }
+        }
+        for e in &maps {
+            entry_blocks(e, &mut out);
+        }
+    }
     let experiments: Vec<&Entry> = entries
         .iter()
-        .filter(|e| !matches!(e.kind(), "convergence" | "stability"))
+        .filter(|e| !matches!(e.kind(), "convergence" | "stability" | "map"))
         .collect();
     out.push(Block::Heading(2, "Experiments".into()));
     for e in &experiments {

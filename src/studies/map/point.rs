@@ -23,7 +23,7 @@ pub struct MapRow {
     pub ratio: f64,
     /// PISMF γ, where set.
     pub gamma: Option<f64>,
-    /// `saos`, `static_droplet` or `oscillating_droplet`.
+    /// `saos`, `static_droplet`, `oscillating_droplet` or `film`.
     pub measurement: String,
     /// ω of a SAOS row (1/time).
     pub omega: Option<f64>,
@@ -52,7 +52,8 @@ pub struct MapRow {
     pub sigma: Option<f64>,
     /// Static: the intercept p_offset of that fit (pressure), where there are two radii or more.
     pub p_offset: Option<f64>,
-    /// Static: the measured inner pair-virial pressure, mean over the radii (pressure).
+    /// Static: the measured inner pair-virial pressure, mean over the radii; film: the bulk
+    /// pair pressure of the base film (pressure).
     pub p_virial: Option<f64>,
     /// Virial first guess of σ (physics.md).
     pub sigma_virial: f64,
@@ -131,8 +132,8 @@ pub fn run_point(
             Experiment::StaticDroplet(e) | Experiment::OscillatingDroplet(e) => {
                 (e.droplet.spacing, e.fluid.density)
             }
-            // Maps measure σ of films in a later step; today films are not map measurements.
-            Experiment::TaylorGreen(_) | Experiment::Film(_) => continue,
+            Experiment::Film(e) => (e.film.spacing, e.fluid.density),
+            Experiment::TaylorGreen(_) => continue,
         };
         let d = exp.dimension();
         let (law, n) = pif_law(&pif, l0, d, density);
@@ -200,7 +201,21 @@ pub fn run_point(
                     ..virial.clone()
                 });
             }
-            Outcome::TaylorGreen { .. } | Outcome::Film { .. } => {}
+            Outcome::Film { runs, .. } => {
+                // The base film's σ: the other thicknesses and widths are the film's own checks.
+                let failed = runs.iter().find_map(|r| r.failure.clone());
+                let (status, diagnostic) = status(&failed);
+                rows.push(MapRow {
+                    measurement: "film".into(),
+                    sigma: runs.first().filter(|_| failed.is_none()).map(|r| r.sigma),
+                    p_virial: runs.first().map(|r| r.pair_pressure_bulk),
+                    status,
+                    diagnostic,
+                    cost: Cost::sum(runs.iter().map(|r| r.cost)),
+                    ..virial.clone()
+                });
+            }
+            Outcome::TaylorGreen { .. } => {}
         }
     }
     PointRecord {
@@ -209,7 +224,8 @@ pub fn run_point(
     }
 }
 
-/// Per-point summary used by the maps: μ_eff and G′ at the lowest ω, σ (static, else oscillating).
+/// Per-point summary used by the maps: μ_eff and G′ at the lowest ω, σ (the film's, where the
+/// map measures one: it resolves a pair force's σ; else static, else oscillating).
 pub fn point_values(rows: &[MapRow]) -> (Option<f64>, Option<f64>, Option<f64>) {
     let saos = rows
         .iter()
@@ -217,7 +233,8 @@ pub fn point_values(rows: &[MapRow]) -> (Option<f64>, Option<f64>, Option<f64>) 
         .min_by(|a, b| a.omega.unwrap_or(0.0).total_cmp(&b.omega.unwrap_or(0.0)));
     let sigma = rows
         .iter()
-        .find(|r| r.measurement == "static_droplet")
+        .find(|r| r.measurement == "film")
+        .or_else(|| rows.iter().find(|r| r.measurement == "static_droplet"))
         .or_else(|| rows.iter().find(|r| r.measurement == "oscillating_droplet"))
         .and_then(|r| r.sigma);
     (
