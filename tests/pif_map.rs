@@ -258,8 +258,9 @@ fn bad_maps_are_refused_with_the_field() {
     );
 }
 
-/// Tuning on a small map: a target inside the map is reached within 5% (confirmed by real
-/// runs); a target beyond the map's range is the answer "outside the map", with no run.
+/// Tuning on a small map: a (Maxwell G, σ) target inside the map is reached within 5%
+/// (confirmed by real runs; μ_eff would be a weak test, it moves by under 3% over the map); a
+/// target beyond the map's range is the answer "outside the map", with no run.
 #[test]
 fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
     let mut v: serde_json::Value = serde_json::from_str(&map_text()).unwrap();
@@ -267,6 +268,8 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
     v["expect_failures"] = serde_json::json!([]);
     // σ from the static drops here: the tuning loop is what is tested, on the drop's σ.
     v["measure"]["film"] = serde_json::Value::Null;
+    // A Maxwell fit needs a sweep: three frequencies.
+    v["measure"]["saos"]["patch"]["saos"]["omega"] = serde_json::json!([5, 15, 45]);
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("map.json");
     std::fs::write(&file, v.to_string()).unwrap();
@@ -289,7 +292,7 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
                 .unwrap()
         };
         (
-            find("saos").mu_eff.unwrap(),
+            find("saos").maxwell_modulus.unwrap(),
             find("static_droplet").sigma.unwrap(),
         )
     };
@@ -300,7 +303,7 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
         std::fs::write(
             &f,
             format!(
-                r#"{{ "name": "{name}", "map": "map", "target": {{ "mu_eff": {}, "sigma": {} }}, "refine_runs": 3, "threads": 1 }}"#,
+                r#"{{ "name": "{name}", "map": "map", "target": {{ "modulus": {}, "sigma": {} }}, "refine_runs": 3, "threads": 1 }}"#,
                 t.0, t.1
             ),
         )

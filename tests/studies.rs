@@ -253,6 +253,22 @@ fn bad_tuning_files_are_refused_with_the_field() {
             r#"{ "name": "t", "map": ".", "target": { "mu_eff": 0.1, "sigma": 0.3, "g": 1 } }"#,
             "target.g",
         ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "mu_eff": 0.1, "modulus": 1, "sigma": 0.3 } }"#,
+            "target",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "sigma": 0.3 } }"#,
+            "target",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "modulus": -1, "sigma": 0.3 } }"#,
+            "target.modulus",
+        ),
+        (
+            r#"{ "name": "t", "map": ".", "target": { "relaxation_time": 0, "sigma": 0.3 } }"#,
+            "target.relaxation_time",
+        ),
     ];
     for (text, field) in cases {
         let (_d, f) = write(text);

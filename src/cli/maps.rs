@@ -155,36 +155,39 @@ pub fn tune(args: &RunArgs, map_dir: Option<&Path>) -> Outcome {
 }
 
 fn print_tune(t: &crate::config::tune::PifTune, o: &tune::Tuned) {
-    let target = &t.target;
+    let [(p0, v0), (p1, v1)] = t.target.pairs();
     if let Some(w) = &o.outside {
         println!("{w}");
         return;
     }
     println!(
-        "| step | {} | {} | mu_eff | error | sigma | error |",
+        "| step | {} | {} | {} | error | {} | error |",
         o.axes[0].column(),
-        o.axes[1].column()
+        o.axes[1].column(),
+        p0.name(),
+        p1.name()
     );
     println!("|---|---:|---:|---:|---:|---:|---:|");
     for s in &o.steps {
         let e = |x: Option<f64>, r: f64| {
             x.map_or("—".into(), |x| format!("{:+.2}%", 100.0 * (x / r - 1.0)))
         };
+        let (a, b) = (s.values.get(p0), s.values.get(p1));
         println!(
             "| {} | {:.4e} | {:.4e} | {} | {} | {} | {} |",
             s.kind,
             s.params[0],
             s.params[1],
-            s.mu_eff.map_or("—".into(), |m| format!("{m:.4e}")),
-            e(s.mu_eff, target.mu_eff),
-            s.sigma.map_or("—".into(), |m| format!("{m:.4e}")),
-            e(s.sigma, target.sigma),
+            a.map_or("—".into(), |m| format!("{m:.4e}")),
+            e(a, v0),
+            b.map_or("—".into(), |m| format!("{m:.4e}")),
+            e(b, v1),
         );
     }
     println!(
-        "target (mu_eff {}, sigma {}) {} within {}%",
-        target.mu_eff,
-        target.sigma,
+        "target ({} {v0}, {} {v1}) {} within {}%",
+        p0.name(),
+        p1.name(),
         if tune::reached(t, &o.steps) {
             "REACHED"
         } else {

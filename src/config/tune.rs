@@ -1,17 +1,65 @@
-//! Tuning files: a target (μ_eff, σ) and an assembled PIF map to search.
+//! Tuning files: a target (one rheological property and σ) and an assembled PIF map to search.
 
 use super::{ConfigError, OutputConfig};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The properties to reach.
+/// The properties to reach: σ and exactly one rheological property, because a map searched
+/// over two parameters can meet two targets (a third would make the answer a compromise).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Target {
     /// Effective viscosity G″/ω at the map's lowest frequency (pressure·time).
-    pub mu_eff: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_eff: Option<f64>,
+    /// Modulus G of the single-mode Maxwell fit over the map's SAOS sweep (pressure).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modulus: Option<f64>,
+    /// Relaxation time λ of that fit (time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxation_time: Option<f64>,
     /// Surface tension (force in 2D, force/length in 3D).
     pub sigma: f64,
+}
+
+/// A property a tuning can aim at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Property {
+    /// μ_eff = G″/ω at the lowest ω (pressure·time).
+    MuEff,
+    /// Maxwell G (pressure).
+    Modulus,
+    /// Maxwell λ (time).
+    RelaxationTime,
+    /// σ (force in 2D, force/length in 3D).
+    Sigma,
+}
+
+impl Property {
+    /// Its name in files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Property::MuEff => "mu_eff",
+            Property::Modulus => "modulus",
+            Property::RelaxationTime => "relaxation_time",
+            Property::Sigma => "sigma",
+        }
+    }
+}
+
+impl Target {
+    /// The two (property, value) pairs aimed at, rheology first (valid after `load_tune`).
+    pub fn pairs(&self) -> [(Property, f64); 2] {
+        let rheology = [
+            (Property::MuEff, self.mu_eff),
+            (Property::Modulus, self.modulus),
+            (Property::RelaxationTime, self.relaxation_time),
+        ]
+        .into_iter()
+        .find_map(|(p, v)| v.map(|v| (p, v)))
+        .unwrap_or((Property::MuEff, f64::NAN));
+        [rheology, (Property::Sigma, self.sigma)]
+    }
 }
 
 /// A tuning file.
@@ -58,11 +106,29 @@ pub fn load_tune(path: &Path, map: Option<&Path>) -> Result<PifTune, ConfigError
             .to_string(),
     };
     super::study::study_name(path, &t.name)?;
-    for (f, v) in [
-        ("target.mu_eff", t.target.mu_eff),
-        ("target.sigma", t.target.sigma),
-    ] {
+    let g = &t.target;
+    let given: Vec<&str> = [
+        ("mu_eff", g.mu_eff),
+        ("modulus", g.modulus),
+        ("relaxation_time", g.relaxation_time),
+    ]
+    .iter()
+    .filter(|(_, v)| v.is_some())
+    .map(|(n, _)| *n)
+    .collect();
+    if given.len() != 1 {
+        return Err(ConfigError::invalid(
+            path,
+            "target",
+            format!(
+                "give sigma and exactly one of mu_eff, modulus, relaxation_time (got {}): a two-parameter map can meet two targets",
+                if given.is_empty() { "none".to_string() } else { given.join(", ") }
+            ),
+        ));
+    }
+    for (p, v) in g.pairs() {
         if !(v.is_finite() && v > 0.0) {
+            let f = format!("target.{}", p.name());
             return Err(ConfigError::invalid(
                 path,
                 f,

@@ -2,7 +2,7 @@
 //! summary.
 
 use super::{opt, row};
-use crate::config::tune::PifTune;
+use crate::config::tune::{PifTune, Property};
 use crate::results::summary::Details;
 use crate::results::{CostTotals, Summary};
 use crate::studies::tune::Tuned;
@@ -12,24 +12,29 @@ use std::path::Path;
 
 /// Write the tuning `t` of the file `file` into `dir`.
 pub fn write(dir: &Path, file: &str, tune: &PifTune, t: &Tuned) -> Result<()> {
-    let target = &tune.target;
+    let pairs = tune.target.pairs();
     let rows: Vec<Row> = t
         .steps
         .iter()
         .map(|s| {
-            row(vec![
-                ("step", s.kind.clone().into()),
-                (t.axes[0].column(), s.params[0].into()),
-                (t.axes[1].column(), s.params[1].into()),
-                ("mu_eff", opt(s.mu_eff)),
-                ("mu_eff_target", target.mu_eff.into()),
-                (
-                    "mu_eff_error",
-                    opt(s.mu_eff.map(|m| m / target.mu_eff - 1.0)),
-                ),
-                ("sigma", opt(s.sigma)),
-                ("sigma_target", target.sigma.into()),
-                ("sigma_error", opt(s.sigma.map(|x| x / target.sigma - 1.0))),
+            let mut cells = vec![
+                ("step".to_string(), s.kind.clone().into()),
+                (t.axes[0].column().to_string(), s.params[0].into()),
+                (t.axes[1].column().to_string(), s.params[1].into()),
+            ];
+            for (p, v) in pairs {
+                let got = s.values.get(p);
+                cells.push((p.name().to_string(), opt(got)));
+                cells.push((format!("{}_target", p.name()), v.into()));
+                cells.push((format!("{}_error", p.name()), opt(got.map(|m| m / v - 1.0))));
+            }
+            // The untargeted rheology, measured by the same runs, for the record.
+            for p in [Property::MuEff, Property::Modulus, Property::RelaxationTime] {
+                if pairs[0].0 != p {
+                    cells.push((p.name().to_string(), opt(s.values.get(p))));
+                }
+            }
+            cells.extend(row(vec![
                 ("particles", s.cost.particles.into()),
                 ("steps", s.cost.steps.into()),
                 ("wall_s", s.cost.wall_s.into()),
@@ -37,7 +42,8 @@ pub fn write(dir: &Path, file: &str, tune: &PifTune, t: &Tuned) -> Result<()> {
                     "diagnostic",
                     s.diagnostic.clone().unwrap_or_default().into(),
                 ),
-            ])
+            ]));
+            cells
         })
         .collect();
     if !rows.is_empty() {

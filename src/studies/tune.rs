@@ -1,13 +1,14 @@
-//! Tuning: find PIF parameters that give a target (μ_eff, σ). The assembled map is
-//! interpolated (bilinear per cell, in log parameter where the axis is positive) for the best
+//! Tuning: find PIF parameters that give a target (μ_eff, Maxwell G or λ; and σ). The assembled map is
+//! interpolated (bilinear per cell, in log parameter where the axis is positive and in log value
+//! where the corners are) for the best
 //! guess; each real run then measures how far the interpolant is off there, and the next guess
 //! searches the interpolant corrected by that ratio. The last run is the confirmation: the
 //! map's SAOS and droplet protocols at the parameters found. A target outside the range the
 //! map covers is an answer ("outside the map"), never extrapolated.
 
-use super::map::{point_values, run_point, MapRecord, PointRecord};
+use super::map::{point_values, run_point, MapRecord, PointRecord, PointValues};
 use crate::config::map::{experiment_at, measurements, Param, Point};
-use crate::config::tune::PifTune;
+use crate::config::tune::{PifTune, Property};
 use crate::experiment::Protocol;
 use crate::protocols::RunContext;
 use crate::results::{Check, Cost, Verdict};
@@ -21,26 +22,23 @@ pub struct Step {
     pub kind: String,
     /// Values of the two axes.
     pub params: [f64; 2],
-    /// μ_eff (pressure·time).
-    pub mu_eff: Option<f64>,
-    /// σ.
-    pub sigma: Option<f64>,
+    /// What was measured (or interpolated) there: μ_eff, Maxwell G and λ, σ.
+    pub values: PointValues,
     /// Failure diagnostic of a run.
     pub diagnostic: Option<String>,
     /// What the run cost (none for an interpolated guess).
     pub cost: Cost,
 }
 
-/// The map's two fields on its grid, for interpolation.
+/// The map's two target fields on its grid, for interpolation.
 struct Surface {
     axes: [(Param, Vec<f64>); 2],
     log: [bool; 2],
-    mu: Vec<Vec<Option<f64>>>,
-    sigma: Vec<Vec<Option<f64>>>,
+    fields: [Vec<Vec<Option<f64>>>; 2],
 }
 
 impl Surface {
-    fn new(record: &MapRecord, recs: &[PointRecord]) -> anyhow::Result<Self> {
+    fn new(record: &MapRecord, recs: &[PointRecord], props: [Property; 2]) -> anyhow::Result<Self> {
         let g = &record.map.grid;
         if g.len() != 2 {
             anyhow::bail!(
@@ -53,28 +51,20 @@ impl Surface {
             (g[1].param, g[1].values.clone()),
         ];
         let log = [0, 1].map(|k| axes[k].1.iter().all(|v| *v > 0.0));
-        let at = |ix: usize, iy: usize, f: usize| {
+        let at = |ix: usize, iy: usize, p: Property| {
             recs.iter()
                 .find(|r| {
                     r.point.params[0].1 == axes[0].1[ix] && r.point.params[1].1 == axes[1].1[iy]
                 })
-                .and_then(|r| {
-                    let (m, _, s) = point_values(&r.rows);
-                    if f == 0 {
-                        m
-                    } else {
-                        s
-                    }
-                })
+                .and_then(|r| point_values(&r.rows).get(p))
         };
-        let grid = |f| {
+        let grid = |p| {
             (0..axes[1].1.len())
-                .map(|iy| (0..axes[0].1.len()).map(|ix| at(ix, iy, f)).collect())
+                .map(|iy| (0..axes[0].1.len()).map(|ix| at(ix, iy, p)).collect())
                 .collect()
         };
         Ok(Self {
-            mu: grid(0),
-            sigma: grid(1),
+            fields: props.map(grid),
             axes,
             log,
         })
@@ -128,7 +118,8 @@ impl Surface {
                         z[iy + 1][ix + 1]?,
                     ])
                 };
-                let (Some(m), Some(s)) = (corners(&self.mu), corners(&self.sigma)) else {
+                let (Some(m), Some(s)) = (corners(&self.fields[0]), corners(&self.fields[1]))
+                else {
                     continue;
                 };
                 let (cx0, cx1) = (self.coord(0, xs[ix]), self.coord(0, xs[ix + 1]));
@@ -136,11 +127,15 @@ impl Surface {
                 for a in 0..=n {
                     for b in 0..=n {
                         let (u, v) = (a as f64 / n as f64, b as f64 / n as f64);
+                        // PIF properties are close to power laws of the parameters (G and σ
+                        // ∝ S), so positive corners are interpolated in ln(value).
                         let bil = |c: [f64; 4]| {
-                            c[0] * (1.0 - u) * (1.0 - v)
-                                + c[1] * u * (1.0 - v)
-                                + c[2] * (1.0 - u) * v
-                                + c[3] * u * v
+                            let w = [(1.0 - u) * (1.0 - v), u * (1.0 - v), (1.0 - u) * v, u * v];
+                            if c.iter().all(|x| *x > 0.0) {
+                                (0..4).map(|k| w[k] * c[k].ln()).sum::<f64>().exp()
+                            } else {
+                                (0..4).map(|k| w[k] * c[k]).sum()
+                            }
                         };
                         let (mu, sg) = (bil(m) * bias.0, bil(s) * bias.1);
                         let miss = (mu / target.0 - 1.0).powi(2) + (sg / target.1 - 1.0).powi(2);
@@ -173,12 +168,13 @@ pub struct Tuned {
     pub finding: String,
 }
 
+/// Whether both targeted values were measured (by runs that did not fail) within the tolerance.
 fn within(s: &Step, t: &PifTune) -> bool {
-    s.diagnostic.is_none()
-        && s.mu_eff
-            .is_some_and(|m| (m / t.target.mu_eff - 1.0).abs() <= t.tolerance)
-        && s.sigma
-            .is_some_and(|x| (x / t.target.sigma - 1.0).abs() <= t.tolerance)
+    t.target.pairs().iter().all(|(p, v)| {
+        s.values
+            .get(*p)
+            .is_some_and(|m| (m / v - 1.0).abs() <= t.tolerance)
+    })
 }
 
 /// Whether the search's last step reached the target within the tolerance.
@@ -194,36 +190,82 @@ pub fn run(
     recs: &[PointRecord],
     ctx: &RunContext<'_>,
 ) -> anyhow::Result<Tuned> {
-    let ms = measurements(&record.map.measure);
-    let has = |k: Protocol| ms.iter().any(|m| m.0 == k);
-    if !has(Protocol::Saos) || !(has(Protocol::StaticDroplet) || has(Protocol::OscillatingDroplet))
-    {
+    let all = measurements(&record.map.measure);
+    let has = |k: Protocol| all.iter().any(|m| m.0 == k);
+    // A run measures what the targets are read from: the SAOS sweep and the σ source the map's
+    // values use (film before static drops before the oscillating drop, as `point_values`).
+    let sigma_source = [
+        Protocol::Film,
+        Protocol::StaticDroplet,
+        Protocol::OscillatingDroplet,
+    ]
+    .into_iter()
+    .find(|k| has(*k));
+    let ms: Vec<_> = all
+        .iter()
+        .filter(|m| m.0 == Protocol::Saos || Some(m.0) == sigma_source)
+        .collect();
+    if !has(Protocol::Saos) || sigma_source.is_none() {
         anyhow::bail!(
-            "{}: the map must measure saos and a droplet for rheo tune to confirm both μ_eff and σ",
+            "{}: the map must measure saos and a film or a droplet for rheo tune to confirm both the rheology and σ",
             tune.map
         );
     }
-    let surface = Surface::new(record, recs)?;
+    let pairs = tune.target.pairs();
+    let props = pairs.map(|p| p.0);
+    let surface = Surface::new(record, recs, props)?;
     let axes = [surface.axes[0].0, surface.axes[1].0];
-    let target = (tune.target.mu_eff, tune.target.sigma);
+    let target = (pairs[0].1, pairs[1].1);
     let mut steps = Vec::new();
     let mut outside = None;
-    let ranges = (Surface::range(&surface.mu), Surface::range(&surface.sigma));
+    let ranges = surface.fields.each_ref().map(|f| Surface::range(f));
     let inside = |r: Option<(f64, f64)>, v: f64| r.is_some_and(|(a, b)| a <= v && v <= b);
-    if !inside(ranges.0, target.0) || !inside(ranges.1, target.1) {
+    let interpolated = |mu: f64, sg: f64| {
+        let mut v = PointValues::default();
+        v.set(props[0], mu);
+        v.set(props[1], sg);
+        v
+    };
+    let best = surface.search(target, (1.0, 1.0));
+    let miss = |v: f64, t: f64| (v / t - 1.0).abs();
+    if !inside(ranges[0], target.0) || !inside(ranges[1], target.1) {
         let show = |r: Option<(f64, f64)>| {
             r.map_or("none".to_string(), |(a, b)| format!("[{a:.4e}, {b:.4e}]"))
         };
         outside = Some(format!(
-            "the target (mu_eff {}, sigma {}) is outside the mapped region: mu_eff spans {}, sigma spans {}; map a wider grid instead of extrapolating",
-            target.0, target.1, show(ranges.0), show(ranges.1)
+            "the target ({} {}, sigma {}) is outside the mapped region: {} spans {}, sigma spans {}; map a wider grid instead of extrapolating",
+            props[0].name(),
+            target.0,
+            target.1,
+            props[0].name(),
+            show(ranges[0]),
+            show(ranges[1])
         ));
-    } else if let Some((p, mu, sg, _)) = surface.search(target, (1.0, 1.0)) {
+    } else if let Some((p, mu, sg, _)) = best
+        .filter(|b| miss(b.1, target.0) > tune.tolerance || miss(b.2, target.1) > tune.tolerance)
+    {
+        // Each value lies in its range but no point of the map has both: the parameters move
+        // the two properties together there (the map's condition number says how strongly).
+        outside = Some(format!(
+            "the target ({} {}, sigma {}) is outside the region the map reaches jointly: each value lies within its range, but the closest the interpolated map comes is {} {:.4e} ({:+.1}%) and sigma {:.4e} ({:+.1}%), at {} = {:.4e}, {} = {:.4e}; the parameters mapped do not move the two independently enough there",
+            props[0].name(),
+            target.0,
+            target.1,
+            props[0].name(),
+            mu,
+            100.0 * (mu / target.0 - 1.0),
+            sg,
+            100.0 * (sg / target.1 - 1.0),
+            axes[0].column(),
+            p[0],
+            axes[1].column(),
+            p[1]
+        ));
+    } else if let Some((p, mu, sg, _)) = best {
         steps.push(Step {
             kind: "interpolated".into(),
             params: p,
-            mu_eff: Some(mu),
-            sigma: Some(sg),
+            values: interpolated(mu, sg),
             diagnostic: None,
             cost: Cost::default(),
         });
@@ -239,12 +281,12 @@ pub fn run(
                 .map(|(kind, m)| experiment_at(&record.map, base, *kind, m, &point))
                 .collect::<Result<Vec<_>, _>>()?;
             let rec = run_point(&record.map, &point, &exps, ctx);
-            let (m, _, s) = point_values(&rec.rows);
+            let values = point_values(&rec.rows);
+            let (m, s) = (values.get(props[0]), values.get(props[1]));
             let step = Step {
                 kind: format!("run {}", k + 1),
                 params: guess.0,
-                mu_eff: m,
-                sigma: s,
+                values,
                 diagnostic: rec
                     .rows
                     .iter()
@@ -262,12 +304,13 @@ pub fn run(
             let (Some(m), Some(s)) = (m, s) else { break };
             let bias = (m / guess.1, s / guess.2);
             match surface.search(target, bias) {
+                // The same parameters again would repeat the same run.
+                Some((p, ..)) if p == guess.0 => break,
                 Some((p, mu, sg, _)) => guess = (p, mu / bias.0, sg / bias.1),
                 None => break,
             }
         }
     }
-    let t = &tune.target;
     let last = steps.iter().rev().find(|s| s.kind.starts_with("run"));
     let checks = match &outside {
         Some(why) => vec![Check::judged(
@@ -276,34 +319,39 @@ pub fn run(
             Verdict::Answer,
             format!("outside the map: {why}"),
         )],
-        None => vec![
-            Check::relative(
-                "tune: confirmed mu_eff against the target",
-                last.and_then(|s| s.mu_eff),
-                t.mu_eff,
-                tune.tolerance,
-            ),
-            Check::relative(
-                "tune: confirmed sigma against the target",
-                last.and_then(|s| s.sigma),
-                t.sigma,
-                tune.tolerance,
-            ),
-        ],
+        None => pairs
+            .iter()
+            .map(|(p, v)| {
+                Check::relative(
+                    format!("tune: confirmed {} against the target", p.name()),
+                    last.and_then(|s| s.values.get(*p)),
+                    *v,
+                    tune.tolerance,
+                )
+            })
+            .collect(),
     };
     let finding = match (&outside, last) {
         (Some(w), _) => format!("Outside the map: {w}"),
-        (None, Some(s)) => format!(
-            "{} = {:.4e}, {} = {:.4e} gave mu_eff {} and sigma {} against the target ({}, {})",
-            axes[0].column(),
-            s.params[0],
-            axes[1].column(),
-            s.params[1],
-            s.mu_eff.map_or("failed".into(), |m| format!("{m:.4e}")),
-            s.sigma.map_or("failed".into(), |m| format!("{m:.4e}")),
-            t.mu_eff,
-            t.sigma
-        ),
+        (None, Some(s)) => {
+            let got = |p: Property| {
+                s.values
+                    .get(p)
+                    .map_or("failed".into(), |m| format!("{m:.4e}"))
+            };
+            format!(
+                "{} = {:.4e}, {} = {:.4e} gave {} {} and sigma {} against the target ({}, {})",
+                axes[0].column(),
+                s.params[0],
+                axes[1].column(),
+                s.params[1],
+                props[0].name(),
+                got(props[0]),
+                got(props[1]),
+                target.0,
+                target.1
+            )
+        }
         (None, None) => "no run was made".into(),
     };
     Ok(Tuned {

@@ -262,27 +262,22 @@ pub fn assemble(map: &PifMap, recs: &[PointRecord]) -> Assembled {
         };
         let mut plane = Plane {
             slice,
-            mu: grid(&|r| point_values(&r.rows).0),
-            g_storage: grid(&|r| point_values(&r.rows).1),
-            sigma: grid(&|r| point_values(&r.rows).2),
-            modulus: grid(&|r| {
-                r.rows
-                    .iter()
-                    .find(|x| x.measurement == "saos")
-                    .and_then(|x| x.maxwell_modulus)
-            }),
+            mu: grid(&|r| point_values(&r.rows).mu_eff),
+            g_storage: grid(&|r| point_values(&r.rows).g_storage),
+            sigma: grid(&|r| point_values(&r.rows).sigma),
+            modulus: grid(&|r| point_values(&r.rows).modulus),
             kappa_mu: vec![vec![None; nx]; ny],
             kappa_modulus: vec![vec![None; nx]; ny],
         };
         for iy in 0..ny {
             for ix in 0..nx {
                 if let Some(r) = at(ix, iy) {
-                    let (m, g, s) = point_values(&r.rows);
+                    let v = point_values(&r.rows);
                     let saos = r.rows.iter().find(|x| x.measurement == "saos");
                     points.push(PointLine {
                         index: r.point.index,
                         params: [ax.values[ix], ay.values[iy]],
-                        values: [m, g, s],
+                        values: [v.mu_eff, v.g_storage, v.sigma],
                         maxwell: [
                             saos.and_then(|x| x.maxwell_modulus),
                             saos.and_then(|x| x.maxwell_relaxation_time),

@@ -8,7 +8,7 @@ mod assemble;
 mod point;
 
 pub use assemble::{assemble, checks, Assembled, Grid, Plane, PointLine, Sensitivity};
-pub use point::{point_values, run_point, MapRow, PointRecord};
+pub use point::{point_values, run_point, MapRow, PointRecord, PointValues};
 
 use crate::config::map::{PifMap, Point};
 use crate::experiment::Experiment;

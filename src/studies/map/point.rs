@@ -1,6 +1,7 @@
 //! One map point: its rows of the long table and the runs that fill them.
 
 use crate::config::map::{PifMap, Point};
+use crate::config::tune::Property;
 use crate::config::PifConfig;
 use crate::engine::driver::INTERRUPTED;
 use crate::experiment::{Experiment, Outcome};
@@ -224,22 +225,68 @@ pub fn run_point(
     }
 }
 
-/// Per-point summary used by the maps: μ_eff and G′ at the lowest ω, σ (the film's, where the
-/// map measures one: it resolves a pair force's σ; else static, else oscillating).
-pub fn point_values(rows: &[MapRow]) -> (Option<f64>, Option<f64>, Option<f64>) {
-    let saos = rows
+/// A point's summary values; `None` where the point does not measure it or its run failed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointValues {
+    /// μ_eff = G″/ω at the lowest ω (pressure·time).
+    pub mu_eff: Option<f64>,
+    /// G′ at the lowest ω (pressure).
+    pub g_storage: Option<f64>,
+    /// The single-mode Maxwell fit's modulus G over the SAOS sweep (pressure).
+    pub modulus: Option<f64>,
+    /// Its relaxation time λ (time).
+    pub relaxation_time: Option<f64>,
+    /// σ: the film's where the map measures one (it resolves a pair force's σ), else the static
+    /// drops', else the oscillating drop's (force in 2D, force/length in 3D).
+    pub sigma: Option<f64>,
+}
+
+impl PointValues {
+    /// Set property `p` to `v`.
+    pub fn set(&mut self, p: Property, v: f64) {
+        let slot = match p {
+            Property::MuEff => &mut self.mu_eff,
+            Property::Modulus => &mut self.modulus,
+            Property::RelaxationTime => &mut self.relaxation_time,
+            Property::Sigma => &mut self.sigma,
+        };
+        *slot = Some(v);
+    }
+
+    /// The value of property `p`.
+    pub fn get(&self, p: Property) -> Option<f64> {
+        match p {
+            Property::MuEff => self.mu_eff,
+            Property::Modulus => self.modulus,
+            Property::RelaxationTime => self.relaxation_time,
+            Property::Sigma => self.sigma,
+        }
+    }
+}
+
+/// The summary values of a point's rows (failed rows give none).
+pub fn point_values(rows: &[MapRow]) -> PointValues {
+    let ok = |r: &MapRow| r.status == "ok";
+    let saos: Vec<&MapRow> = rows
         .iter()
         .filter(|r| r.measurement == "saos" && r.omega.is_some())
-        .min_by(|a, b| a.omega.unwrap_or(0.0).total_cmp(&b.omega.unwrap_or(0.0)));
-    let sigma = rows
+        .collect();
+    let lowest = saos
         .iter()
-        .find(|r| r.measurement == "film")
-        .or_else(|| rows.iter().find(|r| r.measurement == "static_droplet"))
-        .or_else(|| rows.iter().find(|r| r.measurement == "oscillating_droplet"))
+        .min_by(|a, b| a.omega.unwrap_or(0.0).total_cmp(&b.omega.unwrap_or(0.0)))
+        .filter(|r| ok(r));
+    // The Maxwell fit spans the whole sweep: one failed frequency voids it.
+    let fit = saos.first().filter(|_| saos.iter().all(|r| ok(r)));
+    let sigma = ["film", "static_droplet", "oscillating_droplet"]
+        .iter()
+        .find_map(|m| rows.iter().find(|r| r.measurement == *m))
+        .filter(|r| ok(r))
         .and_then(|r| r.sigma);
-    (
-        saos.and_then(|r| r.mu_eff),
-        saos.and_then(|r| r.g_storage),
+    PointValues {
+        mu_eff: lowest.and_then(|r| r.mu_eff),
+        g_storage: lowest.and_then(|r| r.g_storage),
+        modulus: fit.and_then(|r| r.maxwell_modulus),
+        relaxation_time: fit.and_then(|r| r.maxwell_relaxation_time),
         sigma,
-    )
+    }
 }
