@@ -2,7 +2,7 @@
 //! shifting. Which force terms run is decided only by the list the scene hands in.
 
 pub use super::breakdown::Breakdown;
-use super::domain::{PeriodicBox, Tensor, Vect};
+use super::domain::{PeriodicBox, Vect};
 use super::force::{ForceContext, ForceModel};
 use super::free_surface::{self, FreeSurface, PressureAt};
 use super::kernel::WendlandC4;
@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 mod builder;
+mod observables;
 pub use builder::SimulationBuilder;
 
 /// Material constants of a Newtonian fluid.
@@ -265,21 +266,6 @@ impl<const D: usize> Simulation<D> {
         self.pos.is_empty()
     }
 
-    /// Largest speed (length/time).
-    pub fn u_max(&self) -> f64 {
-        self.vel
-            .par_iter()
-            .map(|u| u.norm())
-            .reduce(|| 0.0, f64::max)
-    }
-
-    /// Kinetic energy per unit mass summed over particles, Σ ½|u|² V ρ0 (energy).
-    pub fn kinetic_energy(&self) -> f64 {
-        0.5 * self.fluid.density
-            * self.volume
-            * self.vel.par_iter().map(|u| u.norm_squared()).sum::<f64>()
-    }
-
     /// Time-step limits now; `u_floor` (length/time) stands in for u_max before the flow starts.
     pub fn limits(&self, u_floor: f64) -> TimestepLimits {
         let a_bound = self
@@ -301,48 +287,6 @@ impl<const D: usize> Simulation<D> {
             .map(|f| f.timestep_limit(self.fluid.density, self.kernel.h))
             .fold(f64::INFINITY, f64::min);
         limits
-    }
-
-    /// Mean pair-force virial pressure (pressure) of the particles `select` picks, from the
-    /// last step's pairs: Σ_i ½ Σ_j r_ij·F_ij / (d N V). The PPE pressure of a fluid with pair
-    /// forces is only part of its mechanical pressure; this is the rest. 0 with no pair force.
-    pub fn virial_pressure(&self, select: impl Fn(usize) -> bool) -> f64 {
-        let w = self.virials();
-        let (sum, count) = (0..w.len())
-            .filter(|&i| select(i))
-            .fold((0.0, 0usize), |(s, c), i| (s + w[i].trace(), c + 1));
-        if count == 0 {
-            return 0.0;
-        }
-        sum / (D as f64 * count as f64 * self.volume)
-    }
-
-    /// Each particle's share of the pair-force virial tensor, ½ Σ_j r_ij ⊗ F_ij (energy),
-    /// from the last step's pairs; empty before the first step, zeros with no pair force.
-    pub fn virials(&self) -> Vec<Tensor<D>> {
-        let n = self.len();
-        if self.work.pairs.len() != n {
-            return Vec::new();
-        }
-        let ctx = ForceContext {
-            pos: &self.pos,
-            vel: &self.vel,
-            pairs: &self.work.pairs,
-            volume: self.volume,
-            density: self.fluid.density,
-            t: self.t,
-            kernel: &self.kernel,
-            l0: self.l0,
-            surface: self.free_surface.map(|_| self.surface.as_slice()),
-            // Before the first step the engine has no Shepard gradients: models compute them.
-            shepard_gradient: (self.free_surface.is_some() && self.work.normal.len() == n)
-                .then_some(self.work.normal.as_slice()),
-        };
-        let mut w = vec![Tensor::<D>::zeros(); n];
-        for f in &self.forces {
-            f.add_virial(&ctx, &mut w);
-        }
-        w
     }
 
     /// Neighbour pairs of the last step (empty before the first).

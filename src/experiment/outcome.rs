@@ -1,0 +1,285 @@
+//! What an experiment's unit records reduce to: the protocol's figures, checks and errors
+//! against theory.
+
+use super::{Experiment, UnitRun};
+use crate::protocols::{film, oscillating_droplet, saos, static_droplet, taylor_green};
+use crate::results::summary::InverseRadiusFit;
+use crate::results::{Check, Cost};
+use rheo_analysis::maxwell::MaxwellFit;
+
+/// An experiment's units reduced to its figures and checks.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// A sweep: each frequency with its figures.
+    Saos {
+        /// Runs in ω order.
+        runs: Vec<(saos::SaosRun, saos::Measured)>,
+        /// Each run's checks, in the same order.
+        run_checks: Vec<Vec<Check>>,
+        /// All checks.
+        checks: Vec<Check>,
+        /// The single-mode Maxwell fit to the frequencies that ran (two at least).
+        maxwell: Option<MaxwellFit>,
+    },
+    /// Static drops.
+    StaticDroplet {
+        /// Runs in radius order.
+        runs: Vec<static_droplet::StaticRun>,
+        /// The 1/R fit.
+        fit: Option<InverseRadiusFit>,
+        /// Checks.
+        checks: Vec<Check>,
+    },
+    /// An oscillating drop.
+    OscillatingDroplet {
+        /// The run.
+        run: Box<oscillating_droplet::OscillatingRun>,
+        /// Its figures.
+        measured: oscillating_droplet::Measured,
+        /// Checks.
+        checks: Vec<Check>,
+    },
+    /// A vortex.
+    TaylorGreen {
+        /// The run.
+        run: Box<taylor_green::TaylorGreenRun>,
+        /// Checks.
+        checks: Vec<Check>,
+    },
+    /// Planar films.
+    Film {
+        /// Runs in case order (the base case first).
+        runs: Vec<film::FilmRun>,
+        /// The pair law's references.
+        references: film::FilmReferences,
+        /// Checks.
+        checks: Vec<Check>,
+    },
+}
+
+impl Outcome {
+    /// Its checks.
+    pub fn checks(&self) -> &[Check] {
+        match self {
+            Self::Saos { checks, .. }
+            | Self::StaticDroplet { checks, .. }
+            | Self::OscillatingDroplet { checks, .. }
+            | Self::TaylorGreen { checks, .. }
+            | Self::Film { checks, .. } => checks,
+        }
+    }
+
+    /// Each run's cost and whether it stopped early.
+    pub fn costs(&self) -> Vec<(&Cost, bool)> {
+        match self {
+            Self::Saos { runs, .. } => runs
+                .iter()
+                .map(|(r, _)| (&r.cost, r.failure.is_some()))
+                .collect(),
+            Self::StaticDroplet { runs, .. } => runs
+                .iter()
+                .map(|r| (&r.cost, r.failure.is_some()))
+                .collect(),
+            Self::Film { runs, .. } => runs
+                .iter()
+                .map(|r| (&r.cost, r.failure.is_some()))
+                .collect(),
+            Self::OscillatingDroplet { run, .. } => vec![(&run.cost, run.failure.is_some())],
+            Self::TaylorGreen { run, .. } => vec![(&run.cost, run.failure.is_some())],
+        }
+    }
+
+    /// The first diagnostic of a run that stopped early.
+    pub fn failure(&self) -> Option<String> {
+        match self {
+            Self::Saos { runs, .. } => runs.iter().find_map(|(r, _)| {
+                r.failure
+                    .clone()
+                    .map(|f| format!("omega = {}: {f}", r.omega))
+            }),
+            Self::StaticDroplet { runs, .. } => runs.iter().find_map(|r| {
+                r.failure
+                    .clone()
+                    .map(|f| format!("R = {}: {f}", r.radius_nominal))
+            }),
+            Self::OscillatingDroplet { run, .. } => run.failure.clone(),
+            Self::TaylorGreen { run, .. } => run.failure.clone(),
+            Self::Film { runs, .. } => runs.iter().find_map(|r| {
+                r.failure
+                    .clone()
+                    .map(|f| format!("H = {}, L_x = {}: {f}", r.thickness, r.width))
+            }),
+        }
+    }
+}
+
+impl Experiment {
+    /// Reduce the records of its units (any order; units without a record are left out) to
+    /// its figures and checks.
+    pub fn conclude(&self, runs: Vec<UnitRun>) -> Outcome {
+        match self {
+            Self::Saos(e) => {
+                let mut rs: Vec<saos::SaosRun> = runs
+                    .into_iter()
+                    .filter_map(|r| match r {
+                        UnitRun::Saos(r) => Some(r),
+                        _ => None,
+                    })
+                    .collect();
+                rs.sort_by(|a, b| a.omega.total_cmp(&b.omega));
+                let runs: Vec<_> = rs
+                    .into_iter()
+                    .map(|r| {
+                        let m = saos::measure(e, &r);
+                        (r, m)
+                    })
+                    .collect();
+                let run_checks = saos::checks(e, &runs);
+                let checks = run_checks.concat();
+                let maxwell = saos::maxwell_fit(&runs);
+                Outcome::Saos {
+                    runs,
+                    run_checks,
+                    checks,
+                    maxwell,
+                }
+            }
+            Self::StaticDroplet(e) => {
+                let mut rs: Vec<static_droplet::StaticRun> = runs
+                    .into_iter()
+                    .filter_map(|r| match r {
+                        UnitRun::StaticDroplet(r) => Some(r),
+                        _ => None,
+                    })
+                    .collect();
+                rs.sort_by(|a, b| a.radius_nominal.total_cmp(&b.radius_nominal));
+                let fit = static_droplet::fit(e, &rs);
+                let checks = static_droplet::checks(e, &rs, fit);
+                Outcome::StaticDroplet {
+                    runs: rs,
+                    fit,
+                    checks,
+                }
+            }
+            Self::OscillatingDroplet(e) => {
+                let run = runs
+                    .into_iter()
+                    .find_map(|r| match r {
+                        UnitRun::OscillatingDroplet(r) => Some(r),
+                        _ => None,
+                    })
+                    .unwrap_or_else(oscillating_droplet::OscillatingRun::not_run);
+                let measured = oscillating_droplet::measure(e, &run);
+                let checks = oscillating_droplet::checks(e, &run, &measured);
+                Outcome::OscillatingDroplet {
+                    run: Box::new(run),
+                    measured,
+                    checks,
+                }
+            }
+            Self::TaylorGreen(e) => {
+                let run = runs
+                    .into_iter()
+                    .find_map(|r| match r {
+                        UnitRun::TaylorGreen(r) => Some(r),
+                        _ => None,
+                    })
+                    .unwrap_or_else(taylor_green::TaylorGreenRun::not_run);
+                let checks = taylor_green::checks(e, &run);
+                Outcome::TaylorGreen {
+                    run: Box::new(run),
+                    checks,
+                }
+            }
+            Self::Film(e) => {
+                // Each case in its place; a case without a record is a failed row.
+                let mut by_case: Vec<Option<film::FilmRun>> = vec![None; e.cases().len()];
+                for r in runs {
+                    if let UnitRun::Film(r) = r {
+                        if let Some(k) = e
+                            .cases()
+                            .iter()
+                            .position(|c| c.rows == r.rows && c.columns == r.columns)
+                        {
+                            by_case[k].get_or_insert(r);
+                        }
+                    }
+                }
+                let runs: Vec<film::FilmRun> = by_case
+                    .into_iter()
+                    .zip(e.cases())
+                    .map(|(r, c)| r.unwrap_or_else(|| film::FilmRun::not_run(c, e)))
+                    .collect();
+                let references = film::references(e);
+                let checks = film::checks(e, &runs, &references);
+                Outcome::Film {
+                    runs,
+                    references,
+                    checks,
+                }
+            }
+        }
+    }
+
+    /// |error| against theory of every metric the protocol measures (`Protocol::metrics`
+    /// order) in `outcome`; NaN where a run stopped or there is no reference. A sweep's error
+    /// is its worst frequency's, a static study's its first radius's.
+    pub fn errors(&self, outcome: &Outcome) -> Vec<f64> {
+        let abs = |x: Option<f64>| x.map_or(f64::NAN, f64::abs);
+        let e: Vec<f64> = match (self, outcome) {
+            (_, Outcome::Saos { runs, .. }) => {
+                let worst = |f: &dyn Fn(&saos::Measured) -> Option<f64>| {
+                    runs.iter().map(|(_, m)| abs(f(m))).fold(0.0f64, |a, b| {
+                        if a.is_nan() || b.is_nan() {
+                            f64::NAN
+                        } else {
+                            a.max(b)
+                        }
+                    })
+                };
+                vec![
+                    worst(&|m| m.g_loss_rel_error),
+                    worst(&|m| m.g_storage_rel_error),
+                ]
+            }
+            (Self::StaticDroplet(e), Outcome::StaticDroplet { runs, .. }) => {
+                let expected = e.surface_tension.expected_sigma();
+                vec![abs(runs.first().and_then(|r| {
+                    static_droplet::sigma_error(r.sigma, expected)
+                }))]
+            }
+            (_, Outcome::OscillatingDroplet { measured: m, .. }) => vec![
+                abs(m.period_exact_error),
+                abs(m.damping_exact_error),
+                abs(m.sigma_error),
+            ],
+            (_, Outcome::TaylorGreen { run: r, .. }) => vec![
+                r.u_max_error.abs(),
+                r.l1_velocity.abs(),
+                r.l1_pressure.abs(),
+                r.energy_rate_error().abs(),
+            ],
+            (
+                _,
+                Outcome::Film {
+                    runs, references, ..
+                },
+            ) => {
+                let base = runs.first();
+                let rel = |reference: Option<f64>| {
+                    abs(base.zip(reference).map(|(b, r)| b.sigma / r - 1.0))
+                };
+                vec![
+                    rel(base.and_then(|b| b.cleaving_sigma)),
+                    rel(references.continuum),
+                ]
+            }
+            _ => vec![f64::NAN; self.protocol().metrics().len()],
+        };
+        if outcome.failure().is_some() {
+            vec![f64::NAN; e.len()]
+        } else {
+            e
+        }
+    }
+}
