@@ -166,6 +166,9 @@ pub enum Experiment {
     Film(FilmExperiment),
 }
 
+/// The key of the film unit a static-drop experiment runs beside its radii.
+const FILM_BESIDE: &str = "film";
+
 /// A part of an experiment that runs on its own: a frequency, a radius, or the whole run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Unit {
@@ -301,16 +304,26 @@ impl Experiment {
                     value: w,
                 })
                 .collect(),
-            Self::StaticDroplet(e) => e
-                .droplet
-                .static_radii()
-                .into_iter()
-                .map(|r| Unit {
-                    key: format!("R_{r}"),
-                    label: format!("R = {r}"),
-                    value: r,
-                })
-                .collect(),
+            Self::StaticDroplet(e) => {
+                let mut units: Vec<Unit> = e
+                    .droplet
+                    .static_radii()
+                    .into_iter()
+                    .map(|r| Unit {
+                        key: format!("R_{r}"),
+                        label: format!("R = {r}"),
+                        value: r,
+                    })
+                    .collect();
+                if FilmExperiment::beside(e).is_some() {
+                    units.push(Unit {
+                        key: FILM_BESIDE.into(),
+                        label: "film".into(),
+                        value: 0.0,
+                    });
+                }
+                units
+            }
             // The value is the case's index in `FilmExperiment::cases`.
             Self::Film(e) => e
                 .cases()
@@ -348,7 +361,10 @@ impl Experiment {
         match self {
             Self::Saos(e) => UnitRun::Saos(saos::run::<D>(e, unit.value, ctx)),
             Self::StaticDroplet(e) => {
-                UnitRun::StaticDroplet(static_droplet::run::<D>(e, unit.value, ctx))
+                match FilmExperiment::beside(e).filter(|_| unit.key == FILM_BESIDE) {
+                    Some(f) => UnitRun::Film(film::run::<D>(&f, f.cases()[0], ctx)),
+                    None => UnitRun::StaticDroplet(static_droplet::run::<D>(e, unit.value, ctx)),
+                }
             }
             Self::OscillatingDroplet(e) => {
                 UnitRun::OscillatingDroplet(oscillating_droplet::run::<D>(e, ctx))

@@ -201,3 +201,89 @@ fn bad_films_are_refused_by_name() {
         );
     }
 }
+
+/// A static-drop file with `"film": {}` runs a film of its own fluid beside the drops: the
+/// default film (4 supports thick, 2 wide, on the drop's spacing) has the same lattice surface
+/// stress as the bundled film (independent sum above: 0.012128906), is in the summary and the
+/// tables, and the drops' 1/R fit is shown beside it, not judged.
+#[test]
+fn a_static_drop_reports_the_film_sigma_of_its_pair_forces() {
+    let text = r#"{"name": "d", "dimension": 2,
+        "fluid": {"density": 1.0, "viscosity": 0.1,
+                  "pif": {"strength": 0.03, "range": 0.06, "ratio": 3}},
+        "surface_tension": {"model": "none"},
+        "droplet": {"radius": 0.25, "spacing": 0.03125, "box": 1.2, "radii": [0.2, 0.3]},
+        "equilibrium": {"duration": 0.1},
+        "kernel": {"h_over_dx": 1.5},
+        "film": {"settle": {"duration": 0.3, "samples": 8}}}"#;
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("d.json");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    let o = common::run("droplet", &file, &out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = common::summary(&out);
+    let rheo::results::summary::Details::StaticDroplet {
+        film_sigma: Some(sigma),
+        ..
+    } = s.details
+    else {
+        panic!("no film σ in {:?}", s.details)
+    };
+    assert!((sigma / 0.012128906 - 1.0).abs() < 1e-6, "film σ {sigma}");
+    let find = |name: &str| s.checks.iter().find(|c| c.check.contains(name)).unwrap();
+    assert_eq!(
+        find("film: sigma against the exact surface stress").verdict,
+        Verdict::Pass
+    );
+    let beside = find("sigma from the 1/R fit against the film's sigma");
+    assert_eq!(beside.verdict, Verdict::NoReference);
+    assert_eq!(beside.reference, Some(sigma));
+    let csv = std::fs::read_to_string(out.join("film.csv")).unwrap();
+    let rows = common::columns(&csv, &["thickness", "width", "sigma"]);
+    assert_eq!(rows[0][0], 0.375, "4 supports of 2h = 0.09375");
+    assert_eq!(rows[0][1], 0.1875, "2 supports");
+    // Refusals name the drop file's field, exit 2, make no folder.
+    let cases = [
+        (
+            text.replace(
+                r#""pif": {"strength": 0.03, "range": 0.06, "ratio": 3}"#,
+                r#""polymer": null"#,
+            ),
+            "film",
+            "needs pair forces",
+        ),
+        (
+            text.replace(r#""film": {"#, r#""film": {"thickness": 0.25, "#),
+            "film.thickness",
+            "thinner than 4 kernel supports",
+        ),
+        (
+            text.replace(r#""film": {"#, r#""film": {"width": 0.2, "#),
+            "film.width",
+            "whole number of spacings",
+        ),
+        (
+            text.replace(r#""samples": 8"#, r#""samples": 4"#),
+            "film.settle.samples",
+            "at least 8",
+        ),
+        (
+            text.replace(r#""film": {"#, r#""film": {"depth": 1, "#),
+            "film",
+            "unknown field",
+        ),
+    ];
+    for (bad, field, reason) in cases {
+        std::fs::write(&file, &bad).unwrap();
+        let out = dir.path().join("refused");
+        let o = common::run("droplet", &file, &out, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{field}: {err}");
+        assert!(
+            err.contains(field) && err.contains(reason),
+            "{field}: {err}"
+        );
+        assert!(!out.exists());
+    }
+}

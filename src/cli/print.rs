@@ -84,8 +84,22 @@ pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
                 );
             }
         }
-        (Experiment::StaticDroplet(e), Outcome::StaticDroplet { runs, fit, .. }) => {
-            static_drops(e, runs, *fit)
+        (
+            Experiment::StaticDroplet(e),
+            Outcome::StaticDroplet {
+                runs, fit, film, ..
+            },
+        ) => {
+            static_drops(e, runs, *fit);
+            if let Some(f) = film {
+                match &f.failure {
+                    Some(d) => println!("film beside the drops FAILED: {d}"),
+                    None => println!(
+                        "film beside the drops (H {:.4}, L_x {:.4}, {} particles, {:.1} s): sigma = {:.6e} ± {:.1e} (the pair forces' sigma; trust it over the 1/R fit for pair forces)",
+                        f.thickness, f.width, f.cost.particles, f.cost.wall_s, f.sigma, f.sigma_se
+                    ),
+                }
+            }
         }
         (
             Experiment::OscillatingDroplet(_),

@@ -169,6 +169,10 @@ pub struct DropletExperiment {
     /// Oscillating protocol settings.
     #[serde(default)]
     pub oscillation: OscillationConfig,
+    /// A planar film of the same fluid run beside the static drops, for the σ of its pair
+    /// forces (read by `rheo droplet`; absent: no film).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub film: Option<super::film::FilmBeside>,
     /// Kernel settings.
     #[serde(default)]
     pub kernel: KernelConfig,

@@ -2,7 +2,7 @@
 //! free surfaces above and below, settled at rest; σ of its pair forces from the anisotropy of
 //! the pressure tensor across it (physics.md, "Why drops cannot resolve a PIF σ").
 
-use super::droplet::SurfaceTensionConfig;
+use super::droplet::{DropletExperiment, SurfaceTensionConfig};
 use super::validate::{self as v, Refusal};
 use super::{FluidConfig, KernelConfig, OutputConfig};
 use crate::engine::free_surface::FreeSurface;
@@ -130,6 +130,90 @@ pub struct FilmExperiment {
 
 fn no_surface_force() -> SurfaceTensionConfig {
     SurfaceTensionConfig::None
+}
+
+/// A film run beside a static drop: the drop's fluid, forces, spacing and numerics in a slab,
+/// so the drop's pair forces get a σ where it is the leading term.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilmBeside {
+    /// Thickness H (length); default: 4 kernel supports rounded up to whole spacings.
+    #[serde(default)]
+    pub thickness: Option<f64>,
+    /// Periodic width L_x (length), a whole number of spacings; default: 2 kernel supports
+    /// rounded up to whole spacings.
+    #[serde(default)]
+    pub width: Option<f64>,
+    /// Settling and averaging.
+    #[serde(default)]
+    pub settle: SettleConfig,
+}
+
+impl FilmExperiment {
+    /// The film a static-drop experiment asks for beside its drops, if it asks for one. CSF
+    /// is left out: on a flat surface its force is σκ = 0, so the film measures the pair
+    /// forces alone and the drop's σ should be theirs plus the prescribed σ.
+    pub fn beside(drop: &DropletExperiment) -> Option<Self> {
+        let b = drop.film.as_ref()?;
+        let l0 = drop.droplet.spacing;
+        let support = 2.0 * drop.kernel.h_over_dx * l0;
+        let whole = |supports: f64| (supports * support / l0 - 1e-9).ceil() * l0;
+        Some(Self {
+            name: format!("{}_film", drop.name),
+            dimension: drop.dimension,
+            fluid: drop.fluid.clone(),
+            surface_tension: match drop.surface_tension {
+                SurfaceTensionConfig::Csf { .. } => SurfaceTensionConfig::None,
+                s => s,
+            },
+            film: FilmConfig {
+                spacing: l0,
+                thickness: vec![b.thickness.unwrap_or_else(|| whole(4.0))],
+                width: vec![b.width.unwrap_or_else(|| whole(2.0))],
+                vacuum: None,
+                disorder: 0.0,
+                seed: default_seed(),
+            },
+            settle: b.settle.clone(),
+            kernel: drop.kernel.clone(),
+            free_surface: drop.free_surface,
+            solver: drop.solver.clone(),
+            checks: FilmChecks::default(),
+            output: OutputConfig::default(),
+            threads: drop.threads,
+        })
+    }
+}
+
+/// Refuse a film beside a static drop that cannot be run, naming the drop file's field.
+pub fn validate_beside(drop: &DropletExperiment) -> Result<(), Refusal> {
+    let Some(e) = FilmExperiment::beside(drop) else {
+        return Ok(());
+    };
+    if drop.fluid.pif.is_none()
+        && !matches!(
+            drop.surface_tension,
+            SurfaceTensionConfig::Pismf { .. } | SurfaceTensionConfig::PismfEnergy { .. }
+        )
+    {
+        return v::refuse(
+            "film",
+            "needs pair forces to measure (fluid.pif, or surface_tension pismf or pismf_energy): this drop's σ is prescribed or zero",
+        );
+    }
+    // The film's own refusals, renamed to where the drop file sets the value.
+    validate(&e).map_err(|(field, reason)| {
+        let field = if field.starts_with("film.thickness") {
+            "film.thickness".to_string()
+        } else if field.starts_with("film.width") {
+            "film.width".to_string()
+        } else if let Some(rest) = field.strip_prefix("settle.") {
+            format!("film.settle.{rest}")
+        } else {
+            field
+        };
+        (field, reason)
+    })
 }
 
 /// One film of the experiment.

@@ -448,6 +448,7 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
             // Beyond 0.3 the axis ratio passes 1.7: no longer a small linear deformation.
             in_range("equilibrium.initial_ellipse", eps, 0.0, 0.3)?;
         }
+        super::film::validate_beside(e)?;
     }
     positive("checks.sigma_relative", e.checks.sigma_relative)?;
     positive("checks.relaxation_relative", e.checks.relaxation_relative)?;

@@ -2,6 +2,7 @@
 //! against theory.
 
 use super::{Experiment, UnitRun};
+use crate::config::film::FilmExperiment;
 use crate::protocols::{film, oscillating_droplet, saos, static_droplet, taylor_green};
 use crate::results::summary::InverseRadiusFit;
 use crate::results::{Check, Cost};
@@ -27,6 +28,8 @@ pub enum Outcome {
         runs: Vec<static_droplet::StaticRun>,
         /// The 1/R fit.
         fit: Option<InverseRadiusFit>,
+        /// The film of the same fluid run beside the drops, where the file asks for one.
+        film: Option<Box<film::FilmRun>>,
         /// Checks.
         checks: Vec<Check>,
     },
@@ -76,9 +79,10 @@ impl Outcome {
                 .iter()
                 .map(|(r, _)| (&r.cost, r.failure.is_some()))
                 .collect(),
-            Self::StaticDroplet { runs, .. } => runs
+            Self::StaticDroplet { runs, film, .. } => runs
                 .iter()
                 .map(|r| (&r.cost, r.failure.is_some()))
+                .chain(film.iter().map(|f| (&f.cost, f.failure.is_some())))
                 .collect(),
             Self::Film { runs, .. } => runs
                 .iter()
@@ -97,11 +101,17 @@ impl Outcome {
                     .clone()
                     .map(|f| format!("omega = {}: {f}", r.omega))
             }),
-            Self::StaticDroplet { runs, .. } => runs.iter().find_map(|r| {
-                r.failure
-                    .clone()
-                    .map(|f| format!("R = {}: {f}", r.radius_nominal))
-            }),
+            Self::StaticDroplet { runs, film, .. } => runs
+                .iter()
+                .find_map(|r| {
+                    r.failure
+                        .clone()
+                        .map(|f| format!("R = {}: {f}", r.radius_nominal))
+                })
+                .or_else(|| {
+                    film.as_ref()
+                        .and_then(|f| f.failure.clone().map(|d| format!("film: {d}")))
+                }),
             Self::OscillatingDroplet { run, .. } => run.failure.clone(),
             Self::TaylorGreen { run, .. } => run.failure.clone(),
             Self::Film { runs, .. } => runs.iter().find_map(|r| {
@@ -145,19 +155,29 @@ impl Experiment {
                 }
             }
             Self::StaticDroplet(e) => {
-                let mut rs: Vec<static_droplet::StaticRun> = runs
-                    .into_iter()
-                    .filter_map(|r| match r {
-                        UnitRun::StaticDroplet(r) => Some(r),
-                        _ => None,
-                    })
-                    .collect();
+                let mut rs = Vec::new();
+                let mut film_run = None;
+                for r in runs {
+                    match r {
+                        UnitRun::StaticDroplet(r) => rs.push(r),
+                        UnitRun::Film(f) => film_run = Some(Box::new(f)),
+                        _ => {}
+                    }
+                }
                 rs.sort_by(|a, b| a.radius_nominal.total_cmp(&b.radius_nominal));
                 let fit = static_droplet::fit(e, &rs);
-                let checks = static_droplet::checks(e, &rs, fit);
+                let mut checks = static_droplet::checks(e, &rs, fit);
+                // A film asked for but without a record (interrupted) is a failed row.
+                let film_run = FilmExperiment::beside(e).map(|fe| {
+                    film_run.unwrap_or_else(|| Box::new(film::FilmRun::not_run(fe.cases()[0], &fe)))
+                });
+                if let (Some(fe), Some(f)) = (FilmExperiment::beside(e), &film_run) {
+                    checks.extend(static_droplet::film_checks(e, &fe, fit, f));
+                }
                 Outcome::StaticDroplet {
                     runs: rs,
                     fit,
+                    film: film_run,
                     checks,
                 }
             }

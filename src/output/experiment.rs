@@ -2,6 +2,7 @@
 //! it finishes, the tables (rewritten as units finish, so an interrupted run keeps what it
 //! has), the plots, and the summary.
 
+use crate::config::film::FilmExperiment;
 use crate::experiment::{Experiment, Outcome, UnitRun};
 use crate::results::summary::Details;
 use crate::results::{CostTotals, Summary};
@@ -28,8 +29,17 @@ pub fn write_tables(exp: &Experiment, outcome: &Outcome, dir: &Path) -> Result<(
                 runs, run_checks, ..
             },
         ) => super::saos::write_table(e, runs, run_checks, dir),
-        (Experiment::StaticDroplet(e), Outcome::StaticDroplet { runs, .. }) => {
-            super::droplet::write_static_table(e, runs, dir)
+        (Experiment::StaticDroplet(e), Outcome::StaticDroplet { runs, film, .. }) => {
+            super::droplet::write_static_table(e, runs, dir)?;
+            match (FilmExperiment::beside(e), film) {
+                (Some(fe), Some(f)) => super::film::write(
+                    &fe,
+                    std::slice::from_ref(f.as_ref()),
+                    &crate::protocols::film::references(&fe),
+                    dir,
+                ),
+                _ => Ok(()),
+            }
         }
         (Experiment::OscillatingDroplet(e), Outcome::OscillatingDroplet { run, measured, .. }) => {
             super::droplet::write_oscillation(e, run, measured, dir)
@@ -59,7 +69,13 @@ pub fn write_plots(exp: &Experiment, outcome: &Outcome, dir: &Path) -> Result<()
 pub fn summary(exp: &Experiment, file: &str, outcome: &Outcome) -> Summary {
     let details = match outcome {
         Outcome::Saos { maxwell, .. } => Details::Saos { maxwell: *maxwell },
-        Outcome::StaticDroplet { fit, .. } => Details::StaticDroplet { fit: *fit },
+        Outcome::StaticDroplet { fit, film, .. } => Details::StaticDroplet {
+            fit: *fit,
+            film_sigma: film
+                .as_ref()
+                .filter(|f| f.failure.is_none())
+                .map(|f| f.sigma),
+        },
         Outcome::OscillatingDroplet { .. } => Details::OscillatingDroplet,
         Outcome::TaylorGreen { .. } => Details::TaylorGreen,
         Outcome::Film { references, .. } => Details::Film {

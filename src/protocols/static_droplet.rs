@@ -3,9 +3,11 @@
 //! The inner pressure is the mechanical one: the PPE pressure plus the virial pressure of any
 //! pair force (PIF, PISMF), measured on the same particles.
 
+use super::film::{self, FilmRun};
 use super::oscillating_droplet::deformation;
 use super::{droplet, RunContext};
-use crate::config::droplet::{DropletExperiment, Perturbation};
+use crate::config::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
+use crate::config::film::FilmExperiment;
 use crate::engine::driver::{Adaptive, Flow};
 use crate::engine::free_surface;
 use crate::engine::isph::{Simulation, StepReport};
@@ -325,5 +327,51 @@ pub fn checks(
             }
         }
     }
+    checks
+}
+
+/// The checks of the film run beside the drops: the film's own (its references and mechanical
+/// equilibrium, named `film: …`), and the drops' σ from the 1/R fit beside the film's σ plus
+/// any prescribed CSF σ — whether σ adds up. That row is reported, not judged: with pair
+/// forces the drop's inner pressure carries an offset near the bulk pair pressure that does not
+/// scale as 1/R, of which σ/R is a few per cent, so the fit does not resolve σ (issue 13).
+pub fn film_checks(
+    exp: &DropletExperiment,
+    film_exp: &FilmExperiment,
+    fit: Option<InverseRadiusFit>,
+    run: &FilmRun,
+) -> Vec<Check> {
+    let mut checks: Vec<Check> = film::checks(
+        film_exp,
+        std::slice::from_ref(run),
+        &film::references(film_exp),
+    )
+    .into_iter()
+    .map(|mut c| {
+        c.check = format!("film: {}", c.check);
+        c
+    })
+    .collect();
+    let prescribed = match exp.surface_tension {
+        SurfaceTensionConfig::Csf { sigma, .. } => sigma,
+        _ => 0.0,
+    };
+    let film_sigma = run.failure.is_none().then_some(run.sigma);
+    let Some(reference) = film_sigma.map(|s| s + prescribed) else {
+        return checks;
+    };
+    let measured = fit.map(|f| f.sigma);
+    let what = if prescribed > 0.0 {
+        "sigma from the 1/R fit against the film's sigma plus the prescribed CSF sigma"
+    } else {
+        "sigma from the 1/R fit against the film's sigma"
+    };
+    checks.push(Check::reported(
+        what,
+        measured,
+        reference,
+        measured.map(|m| m / reference - 1.0),
+        "reported, not judged: the drops' inner pressure carries a pair-pressure offset that does not scale as 1/R, and σ/R is a few per cent of it; trust the film's σ for pair forces",
+    ));
     checks
 }

@@ -65,6 +65,9 @@ pub enum Details {
     StaticDroplet {
         /// The 1/R fit over the radii that ran.
         fit: Option<InverseRadiusFit>,
+        /// σ of the film run beside the drops (the pair forces' σ), where there is one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        film_sigma: Option<f64>,
     },
     /// An oscillating drop.
     OscillatingDroplet,
