@@ -4,7 +4,7 @@
 //! records reduced to the protocol's figures and checks.
 
 use crate::config::droplet::DropletExperiment;
-use crate::config::film::FilmExperiment;
+use crate::config::film::{FilmExperiment, FilmPart};
 use crate::config::taylor_green::TaylorGreenExperiment;
 use crate::config::{patch, validate as v, ConfigError, OutputConfig, SaosExperiment};
 use crate::protocols::{film, oscillating_droplet, saos, static_droplet, taylor_green, RunContext};
@@ -169,6 +169,9 @@ pub enum Experiment {
 /// The key of the film unit a static-drop experiment runs beside its radii.
 const FILM_BESIDE: &str = "film";
 
+/// The parts a film with two σ sources also runs alone.
+const FILM_PARTS: [FilmPart; 2] = [FilmPart::PifAlone, FilmPart::SurfaceForceAlone];
+
 /// A part of an experiment that runs on its own: a frequency, a radius, or the whole run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Unit {
@@ -324,23 +327,36 @@ impl Experiment {
                 }
                 units
             }
-            // The value is the case's index in `FilmExperiment::cases`.
-            Self::Film(e) => e
-                .cases()
-                .into_iter()
-                .enumerate()
-                .map(|(k, c)| {
-                    let (h, w) = (
-                        c.rows as f64 * e.film.spacing,
-                        c.columns as f64 * e.film.spacing,
-                    );
-                    Unit {
-                        key: format!("film_{k}"),
-                        label: format!("H = {h:.4}, L_x = {w:.4}"),
-                        value: k as f64,
+            // The value is the case's index in `FilmExperiment::cases`; the parts of a film
+            // with two σ sources run at the base case, keyed by their name.
+            Self::Film(e) => {
+                let mut units: Vec<Unit> = e
+                    .cases()
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, c)| {
+                        let (h, w) = (
+                            c.rows as f64 * e.film.spacing,
+                            c.columns as f64 * e.film.spacing,
+                        );
+                        Unit {
+                            key: format!("film_{k}"),
+                            label: format!("H = {h:.4}, L_x = {w:.4}"),
+                            value: k as f64,
+                        }
+                    })
+                    .collect();
+                if e.has_parts() {
+                    for p in FILM_PARTS {
+                        units.push(Unit {
+                            key: format!("film_{}", p.name()),
+                            label: p.name().replace('_', " "),
+                            value: 0.0,
+                        });
                     }
-                })
-                .collect(),
+                }
+                units
+            }
             Self::OscillatingDroplet(_) | Self::TaylorGreen(_) => vec![Unit {
                 key: "run".into(),
                 label: "run".into(),
@@ -362,7 +378,7 @@ impl Experiment {
             Self::Saos(e) => UnitRun::Saos(saos::run::<D>(e, unit.value, ctx)),
             Self::StaticDroplet(e) => {
                 match FilmExperiment::beside(e).filter(|_| unit.key == FILM_BESIDE) {
-                    Some(f) => UnitRun::Film(film::run::<D>(&f, f.cases()[0], ctx)),
+                    Some(f) => UnitRun::Film(film::run::<D>(&f, f.cases()[0], FilmPart::All, ctx)),
                     None => UnitRun::StaticDroplet(static_droplet::run::<D>(e, unit.value, ctx)),
                 }
             }
@@ -371,7 +387,11 @@ impl Experiment {
             }
             Self::Film(e) => {
                 let case = e.cases()[unit.value as usize];
-                UnitRun::Film(film::run::<D>(e, case, ctx))
+                let part = FILM_PARTS
+                    .into_iter()
+                    .find(|p| unit.key == format!("film_{}", p.name()))
+                    .unwrap_or(FilmPart::All);
+                UnitRun::Film(film::run::<D>(e, case, part, ctx))
             }
             // Validation gives Taylor–Green two dimensions.
             Self::TaylorGreen(e) => UnitRun::TaylorGreen(taylor_green::run(e, ctx)),

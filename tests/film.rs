@@ -4,6 +4,7 @@
 
 mod common;
 
+use rheo::config::film::FilmPart;
 use rheo::experiment::{Experiment, Outcome, Protocol};
 use rheo::protocols::RunContext;
 use rheo::results::check::Verdict;
@@ -286,4 +287,42 @@ fn a_static_drop_reports_the_film_sigma_of_its_pair_forces() {
         );
         assert!(!out.exists());
     }
+}
+
+/// PIF and PISMF together: the film also runs each alone at the base case. The PIF-alone part
+/// is the bundled PIF film, so its σ is the lattice's exact surface stress (independent sum:
+/// 0.012128906); the additivity row is an answer (whether σ adds up), its reference the sum of
+/// the two parts' σ as written in film.csv.
+#[test]
+fn pif_and_pismf_films_measure_whether_sigma_adds_up() {
+    let text = std::fs::read_to_string(common::bundled("film_pif_pismf.json")).unwrap();
+    let o = run_film(&text);
+    let Outcome::Film { runs, parts, .. } = &o else {
+        unreachable!()
+    };
+    assert_eq!(runs.len(), 3);
+    assert!(runs.iter().chain(parts).all(|r| r.failure.is_none()));
+    let part = |p: FilmPart| parts.iter().find(|r| r.part == p).unwrap();
+    let pif = part(FilmPart::PifAlone);
+    assert!(
+        (pif.sigma / 0.012128906 - 1.0).abs() < 1e-6,
+        "σ_PIF {}",
+        pif.sigma
+    );
+    let pismf = part(FilmPart::SurfaceForceAlone);
+    assert!(
+        pismf.sigma > 0.0 && pismf.cleaving_sigma.is_none(),
+        "no PIF: no cleave"
+    );
+    let add = o
+        .checks()
+        .iter()
+        .find(|c| c.check.starts_with("sigma adds up"))
+        .unwrap();
+    assert_eq!(add.verdict, Verdict::Answer);
+    let sum = pif.sigma + pismf.sigma;
+    assert!((add.reference.unwrap() / sum - 1.0).abs() < 1e-12);
+    assert!((add.error.unwrap() - (runs[0].sigma / sum - 1.0)).abs() < 1e-12);
+    // Every other check of the film holds: independence of H and L_x, mechanical equilibrium.
+    assert!(o.checks().iter().all(|c| c.verdict.is_ok()));
 }

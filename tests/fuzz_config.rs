@@ -114,6 +114,7 @@ fn mutated_experiment_files_are_refused_by_field_and_never_panic() {
         ("droplet_oscillating_3d.json", Protocol::OscillatingDroplet),
         ("taylor_green.json", Protocol::TaylorGreen),
         ("film.json", Protocol::Film),
+        ("film_pif_pismf.json", Protocol::Film),
     ];
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let (mut refused, mut accepted) = (0, 0);

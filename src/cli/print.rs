@@ -182,9 +182,15 @@ pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
         (
             Experiment::Film(_),
             Outcome::Film {
-                runs, references, ..
+                runs,
+                parts,
+                references,
+                ..
             },
-        ) => films(runs, references),
+        ) => {
+            let all: Vec<_> = runs.iter().chain(parts).cloned().collect();
+            films(&all, references)
+        }
         _ => {}
     }
     verdict_line(exp.name(), outcome.checks(), dir);
@@ -195,11 +201,12 @@ fn films(
     runs: &[crate::protocols::film::FilmRun],
     references: &crate::protocols::film::FilmReferences,
 ) {
-    println!("| H | L_x | sigma | se | cleaving (settled) | P_N bulk | P_pair bulk | particles | steps | wall s | µs/particle-step |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| forces | H | L_x | sigma | se | cleaving (settled) | P_N bulk | P_pair bulk | particles | steps | wall s | µs/particle-step |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in runs {
         println!(
-            "| {:.4} | {:.4} | {:.5e} | {:.1e} | {} | {:.3e} | {:.3e} | {} | {} | {:.1} | {:.2} |",
+            "| {} | {:.4} | {:.4} | {:.5e} | {:.1e} | {} | {:.3e} | {:.3e} | {} | {} | {:.1} | {:.2} |",
+            r.part.name(),
             r.thickness,
             r.width,
             r.sigma,

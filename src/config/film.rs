@@ -73,11 +73,14 @@ pub struct FilmChecks {
     pub normal_stress_relative: f64,
     /// σ of a film still on its lattice against the lattice's exact surface stress.
     pub lattice_relative: f64,
+    /// A film with PIF and PISMF: σ against the sum of the parts' σ, within which it counts
+    /// as adding up (an answer, not a pass or fail).
+    pub additivity_relative: f64,
 }
 
 impl Default for FilmChecks {
-    /// Independence 3%, continuum 15%, cleaving 5% (issue 13); mechanical equilibrium to 2%
-    /// of the pair pressure; the lattice's surface stress to 1%.
+    /// Independence 3%, continuum 15%, cleaving 5%, additivity 5% (issue 13); mechanical
+    /// equilibrium to 2% of the pair pressure; the lattice's surface stress to 1%.
     fn default() -> Self {
         Self {
             independence_relative: 0.03,
@@ -85,6 +88,7 @@ impl Default for FilmChecks {
             cleaving_relative: 0.05,
             normal_stress_relative: 0.02,
             lattice_relative: 0.01,
+            additivity_relative: 0.05,
         }
     }
 }
@@ -216,6 +220,30 @@ pub fn validate_beside(drop: &DropletExperiment) -> Result<(), Refusal> {
     })
 }
 
+/// Which of a film's forces act: all of them, or one of the two parts whose σ should add up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FilmPart {
+    /// Every force of the experiment.
+    #[default]
+    All,
+    /// The PIF without the surface force.
+    PifAlone,
+    /// The surface force (PISMF) without the PIF.
+    SurfaceForceAlone,
+}
+
+impl FilmPart {
+    /// Its name in tables and unit keys.
+    pub fn name(self) -> &'static str {
+        match self {
+            FilmPart::All => "all",
+            FilmPart::PifAlone => "pif_alone",
+            FilmPart::SurfaceForceAlone => "surface_force_alone",
+        }
+    }
+}
+
 /// One film of the experiment.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FilmCase {
@@ -246,6 +274,29 @@ impl FilmExperiment {
             columns: cols(w),
         }));
         cases
+    }
+
+    /// Whether the film has two sources of σ, a PIF and a pair surface force with γ > 0: then
+    /// each is also run alone at the base case, to measure whether their σ add up.
+    pub fn has_parts(&self) -> bool {
+        let surface = match self.surface_tension {
+            SurfaceTensionConfig::Pismf { gamma } | SurfaceTensionConfig::PismfEnergy { gamma } => {
+                gamma > 0.0
+            }
+            _ => false,
+        };
+        self.fluid.pif.is_some() && surface
+    }
+
+    /// The same experiment with only `part`'s forces.
+    pub fn part(&self, part: FilmPart) -> Self {
+        let mut e = self.clone();
+        match part {
+            FilmPart::All => {}
+            FilmPart::PifAlone => e.surface_tension = SurfaceTensionConfig::None,
+            FilmPart::SurfaceForceAlone => e.fluid.pif = None,
+        }
+        e
     }
 
     /// The kernel support 2h (length).
@@ -369,6 +420,7 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
     v::positive("checks.cleaving_relative", c.cleaving_relative)?;
     v::positive("checks.normal_stress_relative", c.normal_stress_relative)?;
     v::positive("checks.lattice_relative", c.lattice_relative)?;
+    v::positive("checks.additivity_relative", c.additivity_relative)?;
     v::solver(&e.solver)?;
     v::output(&e.output)?;
     v::threads_field("threads", e.threads)?;

@@ -2,7 +2,7 @@
 //! against theory.
 
 use super::{Experiment, UnitRun};
-use crate::config::film::FilmExperiment;
+use crate::config::film::{FilmExperiment, FilmPart};
 use crate::protocols::{film, oscillating_droplet, saos, static_droplet, taylor_green};
 use crate::results::summary::InverseRadiusFit;
 use crate::results::{Check, Cost};
@@ -53,6 +53,8 @@ pub enum Outcome {
     Film {
         /// Runs in case order (the base case first).
         runs: Vec<film::FilmRun>,
+        /// The parts of a film with two σ sources, each alone at the base case.
+        parts: Vec<film::FilmRun>,
         /// The pair law's references.
         references: film::FilmReferences,
         /// Checks.
@@ -84,8 +86,9 @@ impl Outcome {
                 .map(|r| (&r.cost, r.failure.is_some()))
                 .chain(film.iter().map(|f| (&f.cost, f.failure.is_some())))
                 .collect(),
-            Self::Film { runs, .. } => runs
+            Self::Film { runs, parts, .. } => runs
                 .iter()
+                .chain(parts)
                 .map(|r| (&r.cost, r.failure.is_some()))
                 .collect(),
             Self::OscillatingDroplet { run, .. } => vec![(&run.cost, run.failure.is_some())],
@@ -114,10 +117,15 @@ impl Outcome {
                 }),
             Self::OscillatingDroplet { run, .. } => run.failure.clone(),
             Self::TaylorGreen { run, .. } => run.failure.clone(),
-            Self::Film { runs, .. } => runs.iter().find_map(|r| {
-                r.failure
-                    .clone()
-                    .map(|f| format!("H = {}, L_x = {}: {f}", r.thickness, r.width))
+            Self::Film { runs, parts, .. } => runs.iter().chain(parts).find_map(|r| {
+                r.failure.clone().map(|f| {
+                    format!(
+                        "H = {}, L_x = {} ({}): {f}",
+                        r.thickness,
+                        r.width,
+                        r.part.name()
+                    )
+                })
             }),
         }
     }
@@ -214,9 +222,14 @@ impl Experiment {
             Self::Film(e) => {
                 // Each case in its place; a case without a record is a failed row.
                 let mut by_case: Vec<Option<film::FilmRun>> = vec![None; e.cases().len()];
+                let mut parts: Vec<film::FilmRun> = Vec::new();
                 for r in runs {
                     if let UnitRun::Film(r) = r {
-                        if let Some(k) = e
+                        if r.part != FilmPart::All {
+                            if !parts.iter().any(|p| p.part == r.part) {
+                                parts.push(r);
+                            }
+                        } else if let Some(k) = e
                             .cases()
                             .iter()
                             .position(|c| c.rows == r.rows && c.columns == r.columns)
@@ -230,10 +243,25 @@ impl Experiment {
                     .zip(e.cases())
                     .map(|(r, c)| r.unwrap_or_else(|| film::FilmRun::not_run(c, e)))
                     .collect();
+                // A part asked for but without a record (interrupted) is a failed row.
+                if e.has_parts() {
+                    for p in [FilmPart::PifAlone, FilmPart::SurfaceForceAlone] {
+                        if !parts.iter().any(|r| r.part == p) {
+                            let mut r = film::FilmRun::not_run(e.cases()[0], e);
+                            r.part = p;
+                            parts.push(r);
+                        }
+                    }
+                    parts.sort_by_key(|r| r.part.name());
+                }
                 let references = film::references(e);
-                let checks = film::checks(e, &runs, &references);
+                let mut checks = film::checks(e, &runs, &references);
+                if let Some(base) = runs.first().filter(|_| e.has_parts()) {
+                    checks.extend(film::additivity(e, base, &parts));
+                }
                 Outcome::Film {
                     runs,
+                    parts,
                     references,
                     checks,
                 }

@@ -50,9 +50,15 @@ pub fn write_tables(exp: &Experiment, outcome: &Outcome, dir: &Path) -> Result<(
         (
             Experiment::Film(e),
             Outcome::Film {
-                runs, references, ..
+                runs,
+                parts,
+                references,
+                ..
             },
-        ) => super::film::write(e, runs, references, dir),
+        ) => {
+            let all: Vec<_> = runs.iter().chain(parts).cloned().collect();
+            super::film::write(e, &all, references, dir)
+        }
         _ => Ok(()),
     }
 }

@@ -3,7 +3,7 @@
 //! number density across it) and `series/film_*` (the pressure-tensor samples).
 
 use super::{cost_and_status, opt, plot_error, row};
-use crate::config::film::FilmExperiment;
+use crate::config::film::{FilmExperiment, FilmPart};
 use crate::protocols::film::{FilmReferences, FilmRun};
 use anyhow::{Context, Result};
 use rheo_analysis::plot::{write_linear, LinearChart, Series};
@@ -14,8 +14,11 @@ use std::path::Path;
 pub fn film_row(exp: &FilmExperiment, r: &FilmRun, refs: &FilmReferences) -> Row {
     let ok = r.failure.is_none();
     let rel = |x: Option<f64>| opt(x.filter(|_| ok).map(|x| r.sigma / x - 1.0));
+    let exp = &exp.part(r.part);
     let mut cols = row(vec![
         ("dimension", exp.dimension.into()),
+        ("forces", r.part.name().into()),
+        ("pif", exp.fluid.pif.is_some().into()),
         ("surface_force", exp.surface_tension.name().into()),
         ("thickness", r.thickness.into()),
         ("width", r.width.into()),
@@ -25,6 +28,7 @@ pub fn film_row(exp: &FilmExperiment, r: &FilmRun, refs: &FilmReferences) -> Row
         ("sigma", r.sigma.into()),
         ("sigma_se", r.sigma_se.into()),
         ("sigma_kinetic", r.sigma_kinetic.into()),
+        ("sigma_pif", r.sigma_pif.into()),
         ("sigma_cleaving", opt(r.cleaving_sigma)),
         ("sigma_cleaving_error", rel(r.cleaving_sigma)),
         ("sigma_continuum", opt(refs.continuum)),
@@ -61,6 +65,7 @@ pub fn write(
         .flat_map(|r| {
             r.profile.iter().map(|b| {
                 row(vec![
+                    ("forces", r.part.name().into()),
                     ("thickness", r.thickness.into()),
                     ("width", r.width.into()),
                     ("y", b.y.into()),
@@ -84,13 +89,17 @@ pub fn write(
                     ("t", s.t.into()),
                     ("sigma", s.sigma.into()),
                     ("sigma_kinetic", s.sigma_kinetic.into()),
+                    ("sigma_pif", s.sigma_pif.into()),
                     ("normal_stress", s.normal_stress.into()),
                     ("pair_pressure", s.pair_pressure.into()),
                     ("kinetic_energy", s.kinetic_energy.into()),
                 ])
             })
             .collect();
-        let stem = format!("film_H{}_W{}", r.thickness, r.width);
+        let stem = match r.part {
+            FilmPart::All => format!("film_H{}_W{}", r.thickness, r.width),
+            p => format!("film_H{}_W{}_{}", r.thickness, r.width, p.name()),
+        };
         write_csv_and_parquet(&samples, &series_dir.join(stem))?;
     }
     let Some(base) = runs.first().filter(|r| !r.profile.is_empty()) else {

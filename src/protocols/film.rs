@@ -9,13 +9,13 @@
 
 use super::{droplet, RunContext};
 use crate::config::droplet::SurfaceTensionConfig;
-use crate::config::film::{FilmCase, FilmExperiment};
+use crate::config::film::{FilmCase, FilmExperiment, FilmPart};
 use crate::engine::domain::{PeriodicBox, Vect};
 use crate::engine::driver::{Adaptive, Flow};
 use crate::engine::free_surface;
 use crate::engine::isph::{Simulation, SimulationBuilder, StepReport};
 use crate::physics::pif::Pif;
-use crate::results::{Check, Cost};
+use crate::results::{Check, Cost, Verdict};
 use crate::scenes::film::{displaced, lattice_film};
 use rheo_analysis::film::{block_mean, square_lattice_cleave, square_lattice_surface_stress};
 use serde::{Deserialize, Serialize};
@@ -43,6 +43,9 @@ pub struct FilmSample {
     pub sigma: f64,
     /// Its kinetic part Σ m (v_n² − v_t²)/(2A).
     pub sigma_kinetic: f64,
+    /// The PIF's part (0 without PIF): with a surface force, the rest is that force's.
+    #[serde(default)]
+    pub sigma_pif: f64,
     /// Normal stress P_N = p + P_pair,nn + ρ v_n² in the film's middle half (pressure).
     pub normal_stress: f64,
     /// The pair forces' virial pressure tr(P_pair)/d there (pressure).
@@ -75,6 +78,9 @@ pub struct FilmRun {
     pub thickness: f64,
     /// Width L_x = columns · L0 (length).
     pub width: f64,
+    /// Which forces acted (all, or one part of a film with two σ sources).
+    #[serde(default)]
+    pub part: FilmPart,
     /// Area of one surface A: L_x in 2D, L_x L_z in 3D (length^(d−1)).
     pub area: f64,
     /// None on success, else the diagnostic that stopped the run.
@@ -87,6 +93,9 @@ pub struct FilmRun {
     pub sigma_se: f64,
     /// The kinetic part of σ, averaged.
     pub sigma_kinetic: f64,
+    /// The PIF's part of σ, averaged (the rest, less the kinetic part, is the surface force's).
+    #[serde(default)]
+    pub sigma_pif: f64,
     /// P_N in the middle half, averaged (pressure): 0 at mechanical equilibrium.
     pub normal_stress_bulk: f64,
     /// The pair virial pressure there, averaged (pressure).
@@ -120,12 +129,14 @@ impl FilmRun {
             columns: case.columns,
             thickness: case.rows as f64 * l0,
             width: case.columns as f64 * l0,
+            part: FilmPart::All,
             area: (case.columns as f64 * l0).powi(exp.dimension as i32 - 1),
             failure: Some("not run".into()),
             t_end: 0.0,
             sigma: f64::NAN,
             sigma_se: f64::NAN,
             sigma_kinetic: f64::NAN,
+            sigma_pif: f64::NAN,
             normal_stress_bulk: f64::NAN,
             pair_pressure_bulk: f64::NAN,
             cleaving_sigma: None,
@@ -164,6 +175,13 @@ struct ProfileSum {
 fn sample<const D: usize>(sim: &Simulation<D>, area: f64, profile: &mut ProfileSum) -> FilmSample {
     let w = sim.virials();
     let n = sim.len();
+    let tangential =
+        |t: &crate::engine::domain::Tensor<D>| (t.trace() - t[(1, 1)]) / (D - 1) as f64;
+    let pif_aniso: f64 = sim
+        .virials_of(|name| name == "pif")
+        .iter()
+        .map(|t| t[(1, 1)] - tangential(t))
+        .sum();
     let m = sim.fluid().density * sim.volume();
     let yc = sim.pos().iter().map(|r| r[1]).sum::<f64>() / n as f64;
     let thickness = n as f64 * sim.volume() / area;
@@ -174,8 +192,6 @@ fn sample<const D: usize>(sim: &Simulation<D>, area: f64, profile: &mut ProfileS
         let k = v * v.transpose() * m;
         let s = w.get(i).map_or(k, |wi| wi + k);
         // Tangential: the mean over the axes along the film (x, and z in 3D).
-        let tangential =
-            |t: &crate::engine::domain::Tensor<D>| (t.trace() - t[(1, 1)]) / (D - 1) as f64;
         let an = s[(1, 1)] - tangential(&s);
         aniso += an;
         kin += k[(1, 1)] - tangential(&k);
@@ -200,6 +216,7 @@ fn sample<const D: usize>(sim: &Simulation<D>, area: f64, profile: &mut ProfileS
         t: sim.t(),
         sigma: aniso / (2.0 * area),
         sigma_kinetic: kin / (2.0 * area),
+        sigma_pif: pif_aniso / (2.0 * area),
         normal_stress: normal / bulk,
         pair_pressure: pair / bulk,
         kinetic_energy: sim.kinetic_energy(),
@@ -308,11 +325,18 @@ pub fn build<const D: usize>(exp: &FilmExperiment, case: FilmCase) -> (Simulatio
     (sim, scale)
 }
 
-/// Run the film `case`.
-pub fn run<const D: usize>(exp: &FilmExperiment, case: FilmCase, ctx: &RunContext<'_>) -> FilmRun {
+/// Run the film `case` with the forces of `part`.
+pub fn run<const D: usize>(
+    exp: &FilmExperiment,
+    case: FilmCase,
+    part: FilmPart,
+    ctx: &RunContext<'_>,
+) -> FilmRun {
+    let exp = &exp.part(part);
     let clock = Instant::now();
     let l0 = exp.film.spacing;
     let mut record = FilmRun::not_run(case, exp);
+    record.part = part;
     let (mut sim, _) = build::<D>(exp, case);
     let sites = sites::<D>(exp, case);
     let s = &exp.settle;
@@ -330,7 +354,11 @@ pub fn run<const D: usize>(exp: &FilmExperiment, case: FilmCase, ctx: &RunContex
     let every = s.duration * s.average_fraction / s.samples as f64;
     let mut next = start + every;
     let mut samples = Vec::new();
-    let unit = format!("H = {}, L_x = {}", record.thickness, record.width);
+    let suffix = match part {
+        FilmPart::All => String::new(),
+        p => format!("_{}", p.name()),
+    };
+    let unit = format!("H = {}, L_x = {}{suffix}", record.thickness, record.width);
     let area = record.area;
     let mut observe = |sim: &Simulation<D>, _: &StepReport| {
         if sim.t() >= next - 1e-12 * s.duration {
@@ -345,7 +373,7 @@ pub fn run<const D: usize>(exp: &FilmExperiment, case: FilmCase, ctx: &RunContex
         u_floor: 0.0,
         cap: s.duration / 200.0,
     };
-    let stem = format!("film_H{}_W{}", record.thickness, record.width);
+    let stem = format!("film_H{}_W{}{suffix}", record.thickness, record.width);
     let failure = super::drive_run(&mut sim, &mut rule, &mut [&mut observe], &stem, ctx);
     let series: Vec<f64> = samples.iter().map(|x| x.sigma).collect();
     let mean = |f: &dyn Fn(&FilmSample) -> f64| {
@@ -355,6 +383,7 @@ pub fn run<const D: usize>(exp: &FilmExperiment, case: FilmCase, ctx: &RunContex
     record.sigma = sigma;
     record.sigma_se = sigma_se;
     record.sigma_kinetic = mean(&|x| x.sigma_kinetic);
+    record.sigma_pif = mean(&|x| x.sigma_pif);
     record.normal_stress_bulk = mean(&|x| x.normal_stress);
     record.pair_pressure_bulk = mean(&|x| x.pair_pressure);
     record.cleaving_sigma = pif_law(exp, D).and_then(|law| cleaving_sigma(&sim, &law, area));
@@ -521,4 +550,55 @@ pub fn checks(exp: &FilmExperiment, runs: &[FilmRun], refs: &FilmReferences) -> 
         ));
     }
     checks
+}
+
+/// Whether σ adds up: the base film's σ against the sum of its parts' (the PIF alone and the
+/// surface force alone, each at the base case). An answer, not a pass or fail: the question is
+/// whether PISMF tunes σ on top of PIF additively, and the settled arrangement of each film
+/// may differ, so either outcome is a finding; `checks.additivity_relative` says what counts
+/// as adding up.
+pub fn additivity(exp: &FilmExperiment, base: &FilmRun, parts: &[FilmRun]) -> Vec<Check> {
+    let what = "sigma adds up: all forces against the PIF alone plus the surface force alone";
+    let failed = std::iter::once(base)
+        .chain(parts)
+        .find_map(|r| r.failure.as_ref().map(|f| (r.part, f)));
+    if let Some((part, f)) = failed {
+        return vec![Check::stopped(format!("{what} ({} film)", part.name()), f)];
+    }
+    let sigma = |p: FilmPart| parts.iter().find(|r| r.part == p).map(|r| r.sigma);
+    let (Some(a), Some(b)) = (
+        sigma(FilmPart::PifAlone),
+        sigma(FilmPart::SurfaceForceAlone),
+    ) else {
+        return Vec::new();
+    };
+    let tol = exp.checks.additivity_relative;
+    let error = base.sigma / (a + b) - 1.0;
+    let adds = error.abs() <= tol;
+    let disp = |p: FilmPart| {
+        std::iter::once(base)
+            .chain(parts)
+            .find(|r| r.part == p)
+            .map_or(f64::NAN, |r| r.lattice_displacement_rms)
+    };
+    vec![Check {
+        reference: Some(a + b),
+        error: Some(error),
+        tolerance: Some(tol),
+        ..Check::judged(
+            what,
+            Some(base.sigma),
+            Verdict::Answer,
+            format!(
+                "{}: sigma {:.4e} against {a:.4e} (PIF alone) + {b:.4e} (surface force alone); in the film with both, the PIF's part is {:.4e} and the surface force's {:.4e}; RMS displacement from the lattice {:.3}, {:.3}, {:.3} L0 (all, PIF alone, surface force alone)",
+                if adds { "adds up within the tolerance" } else { "does not add up" },
+                base.sigma,
+                base.sigma_pif,
+                base.sigma - base.sigma_pif - base.sigma_kinetic,
+                disp(FilmPart::All),
+                disp(FilmPart::PifAlone),
+                disp(FilmPart::SurfaceForceAlone),
+            ),
+        )
+    }]
 }

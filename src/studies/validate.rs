@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 23] = [
+pub const BUNDLED: [(&str, &str); 24] = [
     ("sweep", "experiments/saos.json"),
     ("sweep", "experiments/saos_3d.json"),
     ("sweep", "experiments/saos_oldroyd_b.json"),
@@ -16,6 +16,8 @@ pub const BUNDLED: [(&str, &str); 23] = [
     ("oscillate", "experiments/droplet_adami.json"),
     ("oscillate", "experiments/droplet_oscillating_3d.json"),
     ("film", "experiments/film.json"),
+    // Does PISMF add its σ to the PIF's? The film with both and each alone.
+    ("film", "experiments/film_pif_pismf.json"),
     ("taylor-green", "experiments/taylor_green.json"),
     ("converge", "experiments/convergence.json"),
     ("converge", "experiments/convergence_oldroyd_b.json"),

@@ -39,6 +39,11 @@ impl<const D: usize> Simulation<D> {
     /// Each particle's share of the pair-force virial tensor, ½ Σ_j r_ij ⊗ F_ij (energy),
     /// from the last step's pairs; empty before the first step, zeros with no pair force.
     pub fn virials(&self) -> Vec<Tensor<D>> {
+        self.virials_of(|_| true)
+    }
+
+    /// The same from the force models whose name `select` picks (a film's σ by force).
+    pub fn virials_of(&self, select: impl Fn(&str) -> bool) -> Vec<Tensor<D>> {
         let n = self.len();
         if self.work.pairs.len() != n {
             return Vec::new();
@@ -58,7 +63,7 @@ impl<const D: usize> Simulation<D> {
                 .then_some(self.work.normal.as_slice()),
         };
         let mut w = vec![Tensor::<D>::zeros(); n];
-        for f in &self.forces {
+        for f in self.forces.iter().filter(|f| select(f.name())) {
             f.add_virial(&ctx, &mut w);
         }
         w
