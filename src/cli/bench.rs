@@ -19,8 +19,8 @@ pub struct BenchArgs {
     /// Steps timed per case (after 10 warm-up steps).
     #[arg(long, default_value_t = 20)]
     steps: usize,
-    /// PPE preconditioner: ic0, ict or jacobi.
-    #[arg(long, default_value = "ict", conflicts_with = "droplet_boxes")]
+    /// PPE preconditioner: auto (AMG from 5 000 unknowns, ICT below), amg, ict, ic0 or jacobi.
+    #[arg(long, default_value = "auto", conflicts_with = "droplet_boxes")]
     preconditioner: String,
     /// Rebuild the PPE factorisation every this many steps.
     #[arg(long, default_value_t = 10, conflicts_with = "droplet_boxes")]

@@ -1,5 +1,6 @@
 //! Preconditioned conjugate gradients (faer) on the symmetric SPH matrices.
 
+use super::amg::{Amg, Csr};
 use super::sparse::{Pattern, SymOp};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::matrix_free::conjugate_gradient::{
@@ -21,7 +22,19 @@ pub enum Preconditioner {
     /// Threshold incomplete Cholesky (drop tolerance 1e-3, fill up to 5× the pattern): fewer
     /// iterations than IC(0) at a costlier factorisation.
     Ict,
+    /// Smoothed-aggregation algebraic multigrid, one V(1,1) cycle (`amg.rs`): iterations that
+    /// do not grow with N.
+    Amg,
+    /// AMG from `AMG_FROM_UNKNOWNS` unknowns, ICT below.
+    Auto,
 }
+
+/// Unknowns from which `auto` takes AMG. Measured (`rheo bench`, one thread, minima of two
+/// runs): the 2D SAOS box's PPE solve costs 1.46 (ICT) against 1.39 µs per particle-step (AMG)
+/// at 2 500 particles, 2.00 against 1.49 at 10 000 and 3.66 against 2.34 at 40 000, and the
+/// bundled 1 804-particle drop runs 13% slower with AMG; the crossover lies between 2 500 and
+/// 10 000, and 5 000 is their geometric mean.
+pub const AMG_FROM_UNKNOWNS: usize = 5000;
 
 /// What a solve cost and reached.
 #[derive(Clone, Copy, Debug, Default)]
@@ -55,6 +68,7 @@ pub struct CachedPreconditioner {
 enum Factor {
     Ic0(Ic0<usize, f64>),
     Ict(Ict<usize, f64>),
+    Amg(Box<Amg>),
     Jacobi(JacobiPrecond<f64>),
 }
 
@@ -67,8 +81,13 @@ impl std::fmt::Debug for CachedPreconditioner {
 impl Factor {
     fn build(kind: Preconditioner, pattern: &Pattern, val: &[f64]) -> Self {
         let a = pattern.as_faer(val);
-        // Incomplete factorisations can break down on matrices that are not M-matrices:
-        // fall back to Jacobi rather than fail.
+        // Incomplete factorisations can break down on matrices that are not M-matrices, and
+        // a coarse AMG matrix may fail its Cholesky: fall back to Jacobi rather than fail.
+        let kind = match kind {
+            Preconditioner::Auto if pattern.n() >= AMG_FROM_UNKNOWNS => Preconditioner::Amg,
+            Preconditioner::Auto => Preconditioner::Ict,
+            k => k,
+        };
         match kind {
             Preconditioner::Ic0 => Ic0::try_new(a)
                 .map(Factor::Ic0)
@@ -76,7 +95,15 @@ impl Factor {
             Preconditioner::Ict => Ict::try_new(a)
                 .map(Factor::Ict)
                 .unwrap_or_else(|_| Factor::Jacobi(jacobi(pattern, val))),
-            Preconditioner::Jacobi => Factor::Jacobi(jacobi(pattern, val)),
+            Preconditioner::Amg => Amg::new(Csr {
+                ncols: pattern.n(),
+                ptr: pattern.col_ptr.clone(),
+                col: pattern.row_idx.clone(),
+                val: val.to_vec(),
+            })
+            .map(|m| Factor::Amg(Box::new(m)))
+            .unwrap_or_else(|| Factor::Jacobi(jacobi(pattern, val))),
+            Preconditioner::Jacobi | Preconditioner::Auto => Factor::Jacobi(jacobi(pattern, val)),
         }
     }
 
@@ -91,6 +118,7 @@ impl Factor {
         match self {
             Factor::Ic0(m) => run(op, m, rhs, x, k, tol),
             Factor::Ict(m) => run(op, m, rhs, x, k, tol),
+            Factor::Amg(m) => run(op, m.as_ref(), rhs, x, k, tol),
             Factor::Jacobi(m) => run(op, m, rhs, x, k, tol),
         }
     }

@@ -2,6 +2,7 @@
 //! surface where the scene has one; the force terms it calls (`force`), the one time loop
 //! (`driver`) and the frames snapshot writers take (`frame`).
 
+pub mod amg;
 pub mod breakdown;
 pub mod domain;
 pub mod driver;

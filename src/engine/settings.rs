@@ -131,7 +131,7 @@ impl Default for SolverSettings {
         Self {
             ppe_tolerance: 1e-8,
             ppe_max_iterations: 2000,
-            preconditioner: Preconditioner::Ict,
+            preconditioner: Preconditioner::Auto,
             preconditioner_refresh: 10,
             pressure_gradient: GradientForm::Difference,
             laplacian_correction: true,
