@@ -106,8 +106,8 @@ pub fn run(a: &BenchArgs) -> Outcome {
             a.preconditioner_refresh
         );
     }
-    println!("| scene | particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | rest | PPE iterations | speed-up |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| scene | particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | viscous predictor | rest | PPE iterations | viscous iterations | speed-up |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut cases: Vec<(BenchCase, f64)> = Vec::new();
     for (label, exp, scale) in &scenes {
         let mut base = None;
@@ -131,7 +131,7 @@ pub fn run(a: &BenchArgs) -> Outcome {
                     })
             };
             println!(
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {}× |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}× |",
                 c.scene,
                 c.particles,
                 t,
@@ -139,8 +139,10 @@ pub fn run(a: &BenchArgs) -> Outcome {
                 cell("neighbours_us"),
                 cell("ppe_assembly_us"),
                 cell("ppe_solve_us"),
+                cell("predictor_us"),
                 cell("rest_us"),
                 cell("ppe_iterations"),
+                cell("viscous_iterations"),
                 cell("speed_up")
             );
             cases.push((c, b));

@@ -41,14 +41,17 @@ pub struct Timers {
     pub ppe_assembly: f64,
     /// PPE preconditioner build and CG iterations.
     pub ppe_solve: f64,
-    /// Everything else (forces, viscous predictor, projection, shifting, advection).
+    /// The viscous predictor (its Crank–Nicolson solve, where implicit).
+    #[serde(default)]
+    pub predictor: f64,
+    /// Everything else (forces, projection, shifting, advection).
     pub rest: f64,
 }
 
 impl Timers {
     /// Sum of all parts (seconds).
     pub fn total(&self) -> f64 {
-        self.neighbours + self.ppe_assembly + self.ppe_solve + self.rest
+        self.neighbours + self.ppe_assembly + self.ppe_solve + self.predictor + self.rest
     }
 
     /// The part-by-part sum of two timers (s).
@@ -57,6 +60,7 @@ impl Timers {
             neighbours: self.neighbours + o.neighbours,
             ppe_assembly: self.ppe_assembly + o.ppe_assembly,
             ppe_solve: self.ppe_solve + o.ppe_solve,
+            predictor: self.predictor + o.predictor,
             rest: self.rest + o.rest,
         }
     }
@@ -101,6 +105,7 @@ pub struct Simulation<const D: usize> {
     pub(super) steps: usize,
     pub(super) timers: Timers,
     pub(super) ppe_iterations_total: usize,
+    pub(super) viscous_iterations_total: usize,
     /// Largest force-model acceleration of the last step (length/time²).
     pub(super) last_accel_max: f64,
     /// Speed above which the run is declared runaway (length/time).
@@ -228,6 +233,11 @@ impl<const D: usize> Simulation<D> {
     /// PPE iterations summed over all steps.
     pub fn ppe_iterations_total(&self) -> usize {
         self.ppe_iterations_total
+    }
+
+    /// Viscous CG iterations summed over all steps so far.
+    pub fn viscous_iterations_total(&self) -> usize {
+        self.viscous_iterations_total
     }
 
     /// The polymer stress τ of every particle (pressure), in a fluid that has a polymer.
@@ -409,8 +419,11 @@ impl<const D: usize> Simulation<D> {
             }
             None => self.fluid.viscosity / self.fluid.density,
         };
+        let viscous_clock = Instant::now();
         let viscous_iterations = self.predict(dt, nu)?;
-        let t_predict = clock.elapsed().as_secs_f64();
+        let t_viscous = viscous_clock.elapsed().as_secs_f64();
+        self.viscous_iterations_total += viscous_iterations;
+        let t_predict = clock.elapsed().as_secs_f64() - t_viscous;
 
         let clock = Instant::now();
         let w = &mut self.work;
@@ -536,6 +549,7 @@ impl<const D: usize> Simulation<D> {
         self.timers.neighbours += t_nb;
         self.timers.ppe_assembly += t_asm;
         self.timers.ppe_solve += t_solve;
+        self.timers.predictor += t_viscous;
         self.timers.rest += t_rest + t_predict;
         self.check(dt, u_max, max_disp)?;
         Ok(StepReport {

@@ -28,8 +28,10 @@ pub fn case_row(c: &BenchCase, base: f64) -> Row {
         ("neighbours_us", us(c, c.timers.neighbours).into()),
         ("ppe_assembly_us", us(c, c.timers.ppe_assembly).into()),
         ("ppe_solve_us", us(c, c.timers.ppe_solve).into()),
+        ("predictor_us", us(c, c.timers.predictor).into()),
         ("rest_us", us(c, c.timers.rest).into()),
         ("ppe_iterations", c.ppe_iterations.into()),
+        ("viscous_iterations", c.viscous_iterations.into()),
         ("speed_up", (base / total).into()),
     ])
 }

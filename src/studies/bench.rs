@@ -36,6 +36,9 @@ pub struct BenchCase {
     pub timers: Timers,
     /// Mean PPE iterations of the timed steps.
     pub ppe_iterations: f64,
+    /// Mean viscous CG iterations per step (0 where the viscous term is explicit).
+    #[serde(default)]
+    pub viscous_iterations: f64,
 }
 
 /// The SAOS bench scene: the bundled Newtonian box at `n`×`n` particles, ω = 10, with the
@@ -91,6 +94,7 @@ fn time<const D: usize>(
     driver::drive(&mut sim, &mut warm, &mut [], None).map_err(|e| anyhow::anyhow!("{e}"))?;
     sim.reset_timers();
     let it0 = sim.ppe_iterations_total();
+    let vi0 = sim.viscous_iterations_total();
     let clock = Instant::now();
     let mut timed = FixedSteps { dt, steps };
     driver::drive(&mut sim, &mut timed, &mut [], None).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -102,6 +106,7 @@ fn time<const D: usize>(
         wall_s: clock.elapsed().as_secs_f64(),
         timers: sim.timers(),
         ppe_iterations: (sim.ppe_iterations_total() - it0) as f64 / steps.max(1) as f64,
+        viscous_iterations: (sim.viscous_iterations_total() - vi0) as f64 / steps.max(1) as f64,
     })
 }
 

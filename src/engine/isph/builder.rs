@@ -106,6 +106,7 @@ impl<const D: usize> SimulationBuilder<D> {
             steps: 0,
             timers: Timers::default(),
             ppe_iterations_total: 0,
+            viscous_iterations_total: 0,
             last_accel_max: 0.0,
             speed_limit: self.speed_limit,
             free_surface: self.free_surface,
