@@ -239,48 +239,56 @@ fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
     assert!(e < 1e-6, "{e}");
 }
 
-/// The periodic PPE with the AMG preconditioner on SPH matrices (h = 1.5 L0, disordered by
-/// ±0.02 L0): it recovers the field to 1e-6 and its CG iterations stay at or below 12 from 64²
-/// to 160² particles, where ICT's grow with N (printed for comparison).
+/// CG iterations of the periodic PPE on an n^D SPH cloud (h = 1.5 L0, disordered by ±0.02 L0)
+/// with AMG and with ICT, each solution checked against the field to 1e-6.
+fn ppe_iterations<const D: usize>(n: usize) -> [usize; 2] {
+    use rheo::engine::linear_solve::Preconditioner;
+    let c = cloud::<D>(n, 1.5, 0.01, 0.02);
+    let pattern = Pattern::from_pairs(&c.pairs);
+    let mut corr = vec![1.0; c.pos.len()];
+    laplacian_correction(&c.pairs, c.volume, &mut corr);
+    let mut val = Vec::new();
+    neg_laplacian_values(&c.pairs, &pattern, c.volume, Some(&corr), &mut val);
+    let target: Vec<f64> = c
+        .pos
+        .iter()
+        .map(|r| (2.0 * PI * r[0]).sin() * (4.0 * PI * r[1]).cos() + r[D - 1])
+        .collect();
+    let op = SymOp {
+        pattern: &pattern,
+        val: &val,
+    };
+    let mut rhs0 = vec![0.0; target.len()];
+    op.mul(&target, &mut rhs0);
+    let mean = target.iter().sum::<f64>() / target.len() as f64;
+    let shifted: Vec<f64> = target.iter().map(|t| t - mean).collect();
+    [Preconditioner::Amg, Preconditioner::Ict].map(|pc| {
+        let settings = SolverSettings {
+            preconditioner: pc,
+            ..SolverSettings::default()
+        };
+        let (mut rhs, mut p) = (rhs0.clone(), vec![0.0; target.len()]);
+        let mut ws = PpeWorkspace::default();
+        let stats = solve_periodic(op, &mut rhs, &mut p, &mut ws, &settings).unwrap();
+        let e = rel_l2(&p, &shifted);
+        assert!(e < 1e-6, "{pc:?} at {n}^{D}: {e}");
+        stats.iterations
+    })
+}
+
+/// The AMG preconditioner keeps the PPE's CG iterations at or below 12 (issue 15's target)
+/// from 64² to 160² particles in 2D and at 20³ in 3D, where ICT's grow with N in 2D (printed
+/// for comparison).
 #[test]
 fn amg_keeps_the_ppe_iterations_flat_in_n() {
-    use rheo::engine::linear_solve::Preconditioner;
     let mut its = Vec::new();
     for n in [64, 160] {
-        let c = cloud::<2>(n, 1.5, 0.01, 0.02);
-        let pattern = Pattern::from_pairs(&c.pairs);
-        let mut corr = vec![1.0; c.pos.len()];
-        laplacian_correction(&c.pairs, c.volume, &mut corr);
-        let mut val = Vec::new();
-        neg_laplacian_values(&c.pairs, &pattern, c.volume, Some(&corr), &mut val);
-        let target: Vec<f64> = c
-            .pos
-            .iter()
-            .map(|r| (2.0 * PI * r[0]).sin() * (4.0 * PI * r[1]).cos())
-            .collect();
-        let op = SymOp {
-            pattern: &pattern,
-            val: &val,
-        };
-        let mut rhs0 = vec![0.0; target.len()];
-        op.mul(&target, &mut rhs0);
-        let mean = target.iter().sum::<f64>() / target.len() as f64;
-        let shifted: Vec<f64> = target.iter().map(|t| t - mean).collect();
-        let mut row = Vec::new();
-        for pc in [Preconditioner::Amg, Preconditioner::Ict] {
-            let settings = SolverSettings {
-                preconditioner: pc,
-                ..SolverSettings::default()
-            };
-            let (mut rhs, mut p) = (rhs0.clone(), vec![0.0; target.len()]);
-            let mut ws = PpeWorkspace::default();
-            let stats = solve_periodic(op, &mut rhs, &mut p, &mut ws, &settings).unwrap();
-            let e = rel_l2(&p, &shifted);
-            assert!(e < 1e-6, "{pc:?} at {n}²: {e}");
-            row.push(stats.iterations);
-        }
-        println!("{n}²: AMG {} iterations, ICT {}", row[0], row[1]);
-        its.push(row[0]);
+        let [amg, ict] = ppe_iterations::<2>(n);
+        println!("{n}²: AMG {amg} iterations, ICT {ict}");
+        its.push(amg);
     }
+    let [amg, ict] = ppe_iterations::<3>(20);
+    println!("20³: AMG {amg} iterations, ICT {ict}");
+    its.push(amg);
     assert!(its.iter().all(|&k| k <= 12), "{its:?}");
 }

@@ -25,6 +25,9 @@ pub struct BenchArgs {
     /// Rebuild the PPE factorisation every this many steps.
     #[arg(long, default_value_t = 10, conflicts_with = "droplet_boxes")]
     preconditioner_refresh: usize,
+    /// Spatial dimension of the SAOS box: 2 or 3 (a cube of about this many particles).
+    #[arg(long, default_value_t = 2, conflicts_with = "droplet_boxes")]
+    dimension: usize,
     /// Instead: one CSF drop in boxes 2× and 8× its diameter (cost must not follow the box).
     #[arg(long)]
     droplet_boxes: bool,
@@ -78,13 +81,21 @@ pub fn run(a: &BenchArgs) -> Outcome {
         vec![("drop".into(), None, 2.0), ("drop".into(), None, 8.0)]
     } else {
         let mut v = Vec::new();
+        if !(2..=3).contains(&a.dimension) {
+            return Err(refuse(
+                "--dimension",
+                format!("must be 2 or 3 (got {})", a.dimension),
+            ));
+        }
         for &p in &a.particles {
-            let n = (p as f64).sqrt().round() as usize;
+            let n = (p as f64).powf(1.0 / a.dimension as f64).round() as usize;
             // The Newtonian box, and the same box with the Oldroyd-B polymer beside it.
             for polymer in [false, true] {
-                let source = format!("--particles {p} (a {n}×{n} box)");
+                let shape = vec![n.to_string(); a.dimension].join("×");
+                let source = format!("--particles {p} (a {shape} box)");
                 let e = bench::saos_experiment(
                     n,
+                    a.dimension,
                     (precond, a.preconditioner_refresh),
                     polymer,
                     &source,

@@ -20,10 +20,16 @@ use faer::matrix_free::{LinOp, Precond};
 use faer::{MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DVector};
 
-/// Strength threshold θ. The Galerkin matrices of smoothed aggregation spread their weight
-/// over wide stencils; at the classical 0.25 the second level of a 5-point Laplacian already
-/// has no strong connections (measured), at 0.08 (a common SA choice) coarsening goes on.
-const THETA: f64 = 0.08;
+/// Strength threshold θ, against the row's largest off-diagonal entry: |a_ij| ≥ θ max_k |a_ik|.
+/// The symmetric measure |a_ij|/√(a_ii a_jj) finds nothing strong at θ = 0.08 in a 3D SPH row,
+/// whose ≈ 110 neighbours share the diagonal (measured: no aggregate at all). Measured on the
+/// periodic SPH PPE (h = 1.5 L0, CG iterations to 1e-8 at 64², 160² / 16³, 24³): θ = 0.1
+/// gives 11, 17 / –; 0.25 gives 12, 15 / 10, 11; 0.5 gives 9, 12 / 8, 8; 0.65 gives 9, 11 /
+/// 8, 8 at a costlier cycle (smaller aggregates).
+const THETA: f64 = 0.5;
+/// Largest coarsest level factorised densely; a hierarchy that stops coarsening above it is
+/// refused (its dense factor would not fit: 20 000 unknowns are 3.2 GB).
+const DENSE_LIMIT: usize = 2000;
 /// Unknowns at or below which the coarsest level is factorised densely.
 const COARSEST: usize = 256;
 /// Most levels built.
@@ -193,20 +199,15 @@ pub struct Amg {
 /// connection; and the number of aggregates.
 fn aggregate(a: &Csr) -> (Vec<Option<usize>>, usize) {
     let n = a.nrows();
-    let diag: Vec<f64> = (0..n)
-        .map(|i| {
-            (a.ptr[i]..a.ptr[i + 1])
-                .find(|&k| a.col[k] == i)
-                .map_or(0.0, |k| a.val[k])
-        })
-        .collect();
     let strong: Vec<Vec<usize>> = (0..n)
         .map(|i| {
-            (a.ptr[i]..a.ptr[i + 1])
-                .filter(|&k| {
-                    let j = a.col[k];
-                    j != i && a.val[k].abs() >= THETA * (diag[i] * diag[j]).abs().sqrt()
-                })
+            let row = a.ptr[i]..a.ptr[i + 1];
+            let largest = row
+                .clone()
+                .filter(|&k| a.col[k] != i)
+                .map(|k| a.val[k].abs())
+                .fold(0.0, f64::max);
+            row.filter(|&k| a.col[k] != i && largest > 0.0 && a.val[k].abs() >= THETA * largest)
                 .map(|k| a.col[k])
                 .collect()
         })
@@ -324,6 +325,9 @@ impl Amg {
             a = coarse;
         }
         let n = a.nrows();
+        if n > DENSE_LIMIT {
+            return None;
+        }
         let mut dense = DMatrix::<f64>::zeros(n, n);
         for i in 0..n {
             for k in a.ptr[i]..a.ptr[i + 1] {

@@ -81,8 +81,9 @@ impl std::fmt::Debug for CachedPreconditioner {
 impl Factor {
     fn build(kind: Preconditioner, pattern: &Pattern, val: &[f64]) -> Self {
         let a = pattern.as_faer(val);
-        // Incomplete factorisations can break down on matrices that are not M-matrices, and
-        // a coarse AMG matrix may fail its Cholesky: fall back to Jacobi rather than fail.
+        // Incomplete factorisations can break down on matrices that are not M-matrices: fall
+        // back to Jacobi rather than fail. An AMG hierarchy that does not coarsen or whose
+        // coarsest matrix fails its Cholesky falls back to ICT.
         let kind = match kind {
             Preconditioner::Auto if pattern.n() >= AMG_FROM_UNKNOWNS => Preconditioner::Amg,
             Preconditioner::Auto => Preconditioner::Ict,
@@ -102,7 +103,7 @@ impl Factor {
                 val: val.to_vec(),
             })
             .map(|m| Factor::Amg(Box::new(m)))
-            .unwrap_or_else(|| Factor::Jacobi(jacobi(pattern, val))),
+            .unwrap_or_else(|| Self::build(Preconditioner::Ict, pattern, val)),
             Preconditioner::Jacobi | Preconditioner::Auto => Factor::Jacobi(jacobi(pattern, val)),
         }
     }

@@ -47,6 +47,7 @@ pub struct BenchCase {
 /// came from).
 pub fn saos_experiment(
     n: usize,
+    dimension: usize,
     (preconditioner, refresh): (Preconditioner, usize),
     polymer: bool,
     source: &str,
@@ -56,8 +57,8 @@ pub fn saos_experiment(
         fluid["polymer"] = json!({"viscosity": 0.4, "relaxation_time": 0.25});
     }
     let value = json!({
-        "name": "bench", "dimension": 2, "fluid": fluid,
-        "box": {"length": [1.0, 1.0], "particles": [n, n]},
+        "name": "bench", "dimension": dimension, "fluid": fluid,
+        "box": {"length": vec![1.0; dimension], "particles": vec![n; dimension]},
         "saos": {"amplitude": 0.5, "omega": [10.0], "periods": 1, "transient_periods": 1},
         "solver": {"preconditioner": preconditioner, "preconditioner_refresh": refresh},
         "threads": 1
@@ -118,19 +119,27 @@ pub fn measure_saos(
 ) -> anyhow::Result<BenchCase> {
     let omega = 10.0;
     let dt = 2.0 * std::f64::consts::PI / omega / exp.saos.min_steps_per_period as f64;
-    let scene = if exp.fluid.polymer.is_some() {
-        "saos, Oldroyd-B"
-    } else {
-        "saos"
+    let scene = match (exp.fluid.polymer.is_some(), exp.dimension) {
+        (true, 3) => "saos 3D, Oldroyd-B",
+        (false, 3) => "saos 3D",
+        (true, _) => "saos, Oldroyd-B",
+        (false, _) => "saos",
     };
-    pool(Some(threads))?.install(|| {
-        time(
+    pool(Some(threads))?.install(|| match exp.dimension {
+        3 => time(
+            saos::build::<3>(exp, omega),
+            dt,
+            steps,
+            scene.into(),
+            threads,
+        ),
+        _ => time(
             saos::build::<2>(exp, omega),
             dt,
             steps,
             scene.into(),
             threads,
-        )
+        ),
     })
 }
 
