@@ -9,6 +9,22 @@ use rheo::experiment::{Experiment, Outcome, Protocol};
 use rheo::protocols::RunContext;
 use rheo::results::check::Verdict;
 
+/// `rheo <command>` on the file `text` (written into `dir`) exits 2 naming `field` and `reason`,
+/// and makes no output folder.
+fn assert_refused(command: &str, dir: &std::path::Path, text: &str, field: &str, reason: &str) {
+    let file = dir.join("refused.json");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("refused");
+    let o = common::run(command, &file, &out, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{field}: {err}");
+    assert!(
+        err.contains(field) && err.contains(reason),
+        "{field}: {err}"
+    );
+    assert!(!out.exists());
+}
+
 /// Run a film experiment given as JSON text.
 fn run_film(text: &str) -> Outcome {
     let exp = common::experiment(Protocol::Film, text);
@@ -154,17 +170,7 @@ fn bad_films_are_refused_by_name() {
     ];
     let dir = tempfile::tempdir().unwrap();
     let check = |text: String, field: &str, reason: &str| {
-        let file = dir.path().join("f.json");
-        std::fs::write(&file, text).unwrap();
-        let out = dir.path().join("out");
-        let o = common::run("film", &file, &out, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{field}: {err}");
-        assert!(
-            err.contains(field) && err.contains(reason),
-            "{field}: {err}"
-        );
-        assert!(!out.exists());
+        assert_refused("film", dir.path(), &text, field, reason)
     };
     for (patch, field, reason) in cases {
         let key = patch.split(':').next().unwrap();
@@ -276,16 +282,7 @@ fn a_static_drop_reports_the_film_sigma_of_its_pair_forces() {
         ),
     ];
     for (bad, field, reason) in cases {
-        std::fs::write(&file, &bad).unwrap();
-        let out = dir.path().join("refused");
-        let o = common::run("droplet", &file, &out, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{field}: {err}");
-        assert!(
-            err.contains(field) && err.contains(reason),
-            "{field}: {err}"
-        );
-        assert!(!out.exists());
+        assert_refused("droplet", dir.path(), &bad, field, reason);
     }
 }
 

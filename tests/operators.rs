@@ -199,14 +199,20 @@ fn pressure_gradient_of_a_smooth_field_in_both_forms() {
     }
 }
 
-#[test]
-fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
-    let c = cloud::<2>(40, 1.3, 0.01, 0.02);
+/// The PPE matrix −∇² of the cloud `c` with the renormalised Laplacian: its pattern and values.
+fn renormalised_neg_laplacian<const D: usize>(c: &Cloud<D>) -> (Pattern, Vec<f64>) {
     let pattern = Pattern::from_pairs(&c.pairs);
     let mut corr = vec![1.0; c.pos.len()];
     laplacian_correction(&c.pairs, c.volume, &mut corr);
     let mut val = Vec::new();
     neg_laplacian_values(&c.pairs, &pattern, c.volume, Some(&corr), &mut val);
+    (pattern, val)
+}
+
+#[test]
+fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
+    let c = cloud::<2>(40, 1.3, 0.01, 0.02);
+    let (pattern, val) = renormalised_neg_laplacian(&c);
     let target: Vec<f64> = c
         .pos
         .iter()
@@ -244,11 +250,7 @@ fn periodic_ppe_recovers_a_pressure_field_up_to_its_mean() {
 fn ppe_iterations<const D: usize>(n: usize) -> [usize; 2] {
     use rheo::engine::linear_solve::Preconditioner;
     let c = cloud::<D>(n, 1.5, 0.01, 0.02);
-    let pattern = Pattern::from_pairs(&c.pairs);
-    let mut corr = vec![1.0; c.pos.len()];
-    laplacian_correction(&c.pairs, c.volume, &mut corr);
-    let mut val = Vec::new();
-    neg_laplacian_values(&c.pairs, &pattern, c.volume, Some(&corr), &mut val);
+    let (pattern, val) = renormalised_neg_laplacian(&c);
     let target: Vec<f64> = c
         .pos
         .iter()
