@@ -2,8 +2,9 @@
 //! interpolated (bilinear per cell, in log parameter where the axis is positive and in log value
 //! where the corners are) for the best
 //! guess; each real run then measures how far the interpolant is off there, and the next guess
-//! searches the interpolant corrected by that ratio. The last run is the confirmation: the
-//! map's SAOS and droplet protocols at the parameters found. A target outside the range the
+//! searches the interpolant corrected by that ratio. Each run measures only what the target
+//! needs: the SAOS sweep and the map's σ source (the film before a static or oscillating drop);
+//! the last run is the confirmation at the parameters found. A target outside the range the
 //! map covers is an answer ("outside the map"), never extrapolated.
 
 use super::map::{point_values, run_point, MapRecord, PointRecord, PointValues};
