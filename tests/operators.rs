@@ -294,3 +294,45 @@ fn amg_keeps_the_ppe_iterations_flat_in_n() {
     its.push(amg);
     assert!(its.iter().all(|&k| k <= 12), "{its:?}");
 }
+
+/// `auto` runs ICT and moves to AMG only when a refresh window of ICT solves needs more than
+/// `AUTO_AMG_ABOVE` iterations on average: on a 160² cloud (cold-started ICT solves take about
+/// 26) it has moved by the twelfth solve and then stays within AMG's bound; on 32² (ICT under
+/// 12) it keeps ICT.
+#[test]
+fn auto_moves_to_amg_only_where_ict_needs_many_iterations() {
+    use rheo::engine::linear_solve::{Preconditioner, AUTO_AMG_ABOVE};
+    for (n, expect) in [(160, Preconditioner::Amg), (32, Preconditioner::Ict)] {
+        let c = cloud::<2>(n, 1.5, 0.01, 0.02);
+        let (pattern, val) = renormalised_neg_laplacian(&c);
+        let op = SymOp {
+            pattern: &pattern,
+            val: &val,
+        };
+        let target: Vec<f64> = c.pos.iter().map(|r| (2.0 * PI * r[0]).sin()).collect();
+        let mut rhs0 = vec![0.0; target.len()];
+        op.mul(&target, &mut rhs0);
+        let settings = SolverSettings::default();
+        assert_eq!(settings.preconditioner, Preconditioner::Auto);
+        let mut ws = PpeWorkspace::default();
+        let mut its = Vec::new();
+        for _ in 0..settings.preconditioner_refresh + 2 {
+            let (mut rhs, mut p) = (rhs0.clone(), vec![0.0; target.len()]);
+            its.push(
+                solve_periodic(op, &mut rhs, &mut p, &mut ws, &settings)
+                    .unwrap()
+                    .iterations,
+            );
+        }
+        println!("{n}²: iterations {its:?}, ends on {:?}", ws.in_use());
+        assert_eq!(ws.in_use(), Some(expect), "{n}²: {its:?}");
+        let first_ict = its[1] as f64;
+        match expect {
+            Preconditioner::Amg => {
+                assert!(first_ict > AUTO_AMG_ABOVE, "{its:?}");
+                assert!(*its.last().unwrap() <= 12, "{its:?}");
+            }
+            _ => assert!(first_ict <= AUTO_AMG_ABOVE, "{its:?}"),
+        }
+    }
+}

@@ -16,10 +16,11 @@ pub struct BenchArgs {
     /// Thread counts to run each case on.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 2])]
     threads: Vec<usize>,
-    /// Steps timed per case (after 10 warm-up steps).
+    /// Steps timed per case (after 10 warm-up steps, or 2 refresh periods + 1 if more).
     #[arg(long, default_value_t = 20)]
     steps: usize,
-    /// PPE preconditioner: auto (AMG from 5 000 unknowns, ICT below), amg, ict, ic0 or jacobi.
+    /// PPE preconditioner: auto (ICT and AMG tried for a refresh window each, the cheaper
+    /// kept), amg, ict, ic0 or jacobi.
     #[arg(long, default_value = "auto", conflicts_with = "droplet_boxes")]
     preconditioner: String,
     /// Rebuild the PPE factorisation every this many steps.
@@ -117,8 +118,8 @@ pub fn run(a: &BenchArgs) -> Outcome {
             a.preconditioner_refresh
         );
     }
-    println!("| scene | particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | viscous predictor | rest | PPE iterations | viscous iterations | speed-up |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| scene | particles | threads | µs/particle-step | neighbours | PPE assembly | PPE solve | viscous predictor | rest | PPE iterations | viscous iterations | preconditioner | speed-up |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|");
     let mut cases: Vec<(BenchCase, f64)> = Vec::new();
     for (label, exp, scale) in &scenes {
         let mut base = None;
@@ -142,7 +143,7 @@ pub fn run(a: &BenchArgs) -> Outcome {
                     })
             };
             println!(
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}× |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}× |",
                 c.scene,
                 c.particles,
                 t,
@@ -154,6 +155,7 @@ pub fn run(a: &BenchArgs) -> Outcome {
                 cell("rest_us"),
                 cell("ppe_iterations"),
                 cell("viscous_iterations"),
+                c.preconditioner,
                 cell("speed_up")
             );
             cases.push((c, b));
@@ -162,7 +164,7 @@ pub fn run(a: &BenchArgs) -> Outcome {
     let config = serde_json::json!({
         "particles": a.particles, "threads": a.threads, "steps": a.steps,
         "preconditioner": a.preconditioner, "preconditioner_refresh": a.preconditioner_refresh,
-        "droplet_boxes": a.droplet_boxes, "warm_up_steps": bench::WARM_UP
+        "droplet_boxes": a.droplet_boxes, "warm_up_steps_at_least": bench::WARM_UP
     });
     crate::output::bench::write(&dir, config, &cases)?;
     println!("results in {}", dir.display());

@@ -175,15 +175,27 @@ impl Lean {
         self.ptr.len() - 1
     }
 
-    /// Σ_k a_ik x_k over row i.
+    /// Σ_k a_ik x_k over row i, in four partial sums: one running sum would be a chain of
+    /// dependent additions, and in a Gauss–Seidel sweep nothing else can overlap it.
     #[inline]
     fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let (s, e) = (self.ptr[i], self.ptr[i + 1]);
-        self.col[s..e]
+        let (col, val) = (&self.col[s..e], &self.val[s..e]);
+        let mut acc = [0.0f64; 4];
+        let mut cc = col.chunks_exact(4);
+        let mut vc = val.chunks_exact(4);
+        for (c4, v4) in (&mut cc).zip(&mut vc) {
+            for k in 0..4 {
+                acc[k] += v4[k] as f64 * x[c4[k] as usize];
+            }
+        }
+        let tail: f64 = cc
+            .remainder()
             .iter()
-            .zip(&self.val[s..e])
+            .zip(vc.remainder())
             .map(|(&c, &v)| v as f64 * x[c as usize])
-            .sum()
+            .sum();
+        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
     }
 }
 

@@ -235,6 +235,11 @@ impl<const D: usize> Simulation<D> {
         self.ppe_iterations_total
     }
 
+    /// The preconditioner the last PPE solve used (`auto` resolved), if one has run.
+    pub fn ppe_preconditioner(&self) -> Option<super::linear_solve::Preconditioner> {
+        self.work.ppe.in_use()
+    }
+
     /// Viscous CG iterations summed over all steps so far.
     pub fn viscous_iterations_total(&self) -> usize {
         self.viscous_iterations_total

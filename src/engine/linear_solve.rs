@@ -25,16 +25,21 @@ pub enum Preconditioner {
     /// Smoothed-aggregation algebraic multigrid, one V(1,1) cycle (`amg.rs`): iterations that
     /// do not grow with N.
     Amg,
-    /// AMG from `AMG_FROM_UNKNOWNS` unknowns, ICT below.
+    /// ICT, and AMG from the first refresh window in which ICT needs more than
+    /// `AUTO_AMG_ABOVE` iterations a solve (`CachedPreconditioner::record`).
     Auto,
 }
 
-/// Unknowns from which `auto` takes AMG. Measured (`rheo bench`, one thread, minima of two
-/// runs): the 2D SAOS box's PPE solve costs 1.46 (ICT) against 1.39 µs per particle-step (AMG)
-/// at 2 500 particles, 2.00 against 1.49 at 10 000 and 3.66 against 2.34 at 40 000, and the
-/// bundled 1 804-particle drop runs 13% slower with AMG; the crossover lies between 2 500 and
-/// 10 000, and 5 000 is their geometric mean.
-pub const AMG_FROM_UNKNOWNS: usize = 5000;
+/// Mean ICT iterations a solve above which `auto` takes AMG for the rest of the run. AMG's
+/// count stays at 8–11 whatever N (tests/operators.rs), ICT's grows with N; per iteration, its
+/// set-up shared over the refresh window, an AMG solve costs more than ICT's. Measured
+/// (`rheo bench`, one thread, minima of repeats, PPE solve in µs per particle-step): the SAOS
+/// box at 2 500 particles, ICT 10 iterations 1.19 against AMG 8.8 iterations 1.10; at 10 000,
+/// ICT 17 iterations 1.86 against AMG 8.9 iterations 1.26; a 7 236-particle drop (R/L0 = 48),
+/// whose warm-started solves need 3–9 ICT iterations, runs at 2.20 µs per particle-step in all
+/// with ICT and 2.45 with AMG. AMG pays once ICT needs more than the 8–11 AMG does, and 12 is
+/// the bound on PPE iterations.
+pub const AUTO_AMG_ABOVE: f64 = 12.0;
 
 /// What a solve cost and reached.
 #[derive(Clone, Copy, Debug, Default)]
@@ -63,6 +68,14 @@ pub struct CachedPreconditioner {
     factor: Option<Factor>,
     age: usize,
     fresh_iterations: usize,
+    /// The kind the factor was asked for (a fallback may differ).
+    built: Option<Preconditioner>,
+    /// Solves so far.
+    solves: usize,
+    /// Solves and ICT iterations in `auto`'s current window.
+    window: (usize, usize),
+    /// `auto` has switched to AMG.
+    auto_amg: bool,
 }
 
 enum Factor {
@@ -79,21 +92,17 @@ impl std::fmt::Debug for CachedPreconditioner {
 }
 
 impl Factor {
+    /// The factor of `kind` (`auto` builds ICT: its move to AMG is the cache's, `record`).
     fn build(kind: Preconditioner, pattern: &Pattern, val: &[f64]) -> Self {
         let a = pattern.as_faer(val);
         // Incomplete factorisations can break down on matrices that are not M-matrices: fall
         // back to Jacobi rather than fail. An AMG hierarchy that does not coarsen or whose
         // coarsest matrix fails its Cholesky falls back to ICT.
-        let kind = match kind {
-            Preconditioner::Auto if pattern.n() >= AMG_FROM_UNKNOWNS => Preconditioner::Amg,
-            Preconditioner::Auto => Preconditioner::Ict,
-            k => k,
-        };
         match kind {
             Preconditioner::Ic0 => Ic0::try_new(a)
                 .map(Factor::Ic0)
                 .unwrap_or_else(|_| Factor::Jacobi(jacobi(pattern, val))),
-            Preconditioner::Ict => Ict::try_new(a)
+            Preconditioner::Ict | Preconditioner::Auto => Ict::try_new(a)
                 .map(Factor::Ict)
                 .unwrap_or_else(|_| Factor::Jacobi(jacobi(pattern, val))),
             Preconditioner::Amg => Amg::new(Csr {
@@ -104,7 +113,17 @@ impl Factor {
             })
             .map(|m| Factor::Amg(Box::new(m)))
             .unwrap_or_else(|| Self::build(Preconditioner::Ict, pattern, val)),
-            Preconditioner::Jacobi | Preconditioner::Auto => Factor::Jacobi(jacobi(pattern, val)),
+            Preconditioner::Jacobi => Factor::Jacobi(jacobi(pattern, val)),
+        }
+    }
+
+    /// What was built (a fallback names itself).
+    fn kind(&self) -> Preconditioner {
+        match self {
+            Factor::Ic0(_) => Preconditioner::Ic0,
+            Factor::Ict(_) => Preconditioner::Ict,
+            Factor::Amg(_) => Preconditioner::Amg,
+            Factor::Jacobi(_) => Preconditioner::Jacobi,
         }
     }
 
@@ -145,37 +164,71 @@ impl CachedPreconditioner {
         x: &mut [f64],
         settings: &super::settings::SolverSettings,
     ) -> Result<SolveStats, SolveFailure> {
-        let kind = settings.preconditioner;
+        let kind = match settings.preconditioner {
+            Preconditioner::Auto if self.auto_amg => Preconditioner::Amg,
+            Preconditioner::Auto => Preconditioner::Ict,
+            k => k,
+        };
         let tol = Tolerance {
             relative: settings.ppe_tolerance,
             max_iterations: settings.ppe_max_iterations,
         };
         // Validation refuses a refresh period of 0.
         let refresh = settings.preconditioner_refresh;
-        let stale = self.age >= refresh || kind == Preconditioner::Jacobi;
-        if self.factor.is_none() || stale {
-            return self.rebuild_and_run(kind, op, rhs, x, tol);
-        }
-        self.age += 1;
-        let guess = x.to_vec();
-        match self
-            .factor
-            .as_ref()
-            .expect("factor present")
-            .run(op, rhs, x, 1, tol)
-        {
-            Ok(s) => {
-                // Many more iterations than right after a rebuild: refresh on the next solve.
-                if s.iterations > 2 * self.fresh_iterations + 5 {
-                    self.age = refresh;
+        let stale =
+            self.age >= refresh || kind == Preconditioner::Jacobi || Some(kind) != self.built;
+        let stats = if self.factor.is_none() || stale {
+            self.rebuild_and_run(kind, op, rhs, x, tol)?
+        } else {
+            self.age += 1;
+            let guess = x.to_vec();
+            match self
+                .factor
+                .as_ref()
+                .expect("factor present")
+                .run(op, rhs, x, 1, tol)
+            {
+                Ok(s) => {
+                    // Many more iterations than right after a rebuild: refresh on the next
+                    // solve.
+                    if s.iterations > 2 * self.fresh_iterations + 5 {
+                        self.age = refresh;
+                    }
+                    s
                 }
-                Ok(s)
+                Err(_) => {
+                    x.copy_from_slice(&guess);
+                    self.rebuild_and_run(kind, op, rhs, x, tol)?
+                }
             }
-            Err(_) => {
-                x.copy_from_slice(&guess);
-                self.rebuild_and_run(kind, op, rhs, x, tol)
-            }
+        };
+        if settings.preconditioner == Preconditioner::Auto {
+            self.record(stats.iterations, refresh);
         }
+        Ok(stats)
+    }
+
+    /// The preconditioner the last solve used (`auto` resolved; a fallback names itself).
+    pub fn in_use(&self) -> Option<Preconditioner> {
+        self.factor.as_ref().map(Factor::kind)
+    }
+
+    /// Count one ICT solve of `auto` and close its window after `window` solves, switching to
+    /// AMG when the window's mean exceeds `AUTO_AMG_ABOVE`. The first, cold-started solve
+    /// does not count: a warm start is what the run's other solves have. Iterations, not wall
+    /// time, so that the choice, and with it the result, does not depend on the machine's load.
+    fn record(&mut self, iterations: usize, window: usize) {
+        self.solves += 1;
+        if self.solves == 1 || self.auto_amg {
+            return;
+        }
+        self.window.0 += 1;
+        self.window.1 += iterations;
+        if self.window.0 < window {
+            return;
+        }
+        self.auto_amg = self.window.1 as f64 > AUTO_AMG_ABOVE * self.window.0 as f64;
+        self.window = (0, 0);
     }
 
     fn rebuild_and_run(
@@ -189,6 +242,7 @@ impl CachedPreconditioner {
         let f = Factor::build(kind, op.pattern, op.val);
         let r = f.run(op, rhs, x, 1, tol);
         self.factor = Some(f);
+        self.built = Some(kind);
         self.age = 1;
         if let Ok(s) = &r {
             self.fresh_iterations = s.iterations;

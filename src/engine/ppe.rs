@@ -26,6 +26,13 @@ pub struct PpeWorkspace {
     precond: CachedPreconditioner,
 }
 
+impl PpeWorkspace {
+    /// The preconditioner the last solve used (`auto` resolved).
+    pub fn in_use(&self) -> Option<super::linear_solve::Preconditioner> {
+        self.precond.in_use()
+    }
+}
+
 /// Solve (−∇²) p = rhs with the values of `neg_lap` on its pattern; `p` holds the warm start and
 /// receives the mean-free solution. `rhs` is modified (made mean-free).
 pub fn solve_periodic(

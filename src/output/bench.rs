@@ -32,6 +32,8 @@ pub fn case_row(c: &BenchCase, base: f64) -> Row {
         ("rest_us", us(c, c.timers.rest).into()),
         ("ppe_iterations", c.ppe_iterations.into()),
         ("viscous_iterations", c.viscous_iterations.into()),
+        ("preconditioner", c.preconditioner.clone().into()),
+        ("warm_up_steps", c.warm_up_steps.into()),
         ("speed_up", (base / total).into()),
     ])
 }

@@ -16,7 +16,9 @@ use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
 
-/// Steps taken before timing, so that the shear flow (or the drop's surface) has developed.
+/// Steps taken before timing, so that the shear flow (or the drop's surface) has developed; at
+/// least `auto`'s preconditioner trial (the cold solve and two refresh windows) is added, so
+/// that what is timed is the preconditioner it chose.
 pub const WARM_UP: usize = 10;
 
 /// One measured case.
@@ -39,6 +41,12 @@ pub struct BenchCase {
     /// Mean viscous CG iterations per step (0 where the viscous term is explicit).
     #[serde(default)]
     pub viscous_iterations: f64,
+    /// The PPE preconditioner the timed steps used (`auto` resolved).
+    #[serde(default)]
+    pub preconditioner: String,
+    /// Steps run before timing.
+    #[serde(default)]
+    pub warm_up_steps: usize,
 }
 
 /// The SAOS bench scene: the bundled Newtonian box at `n`×`n` particles, ω = 10, with the
@@ -91,7 +99,8 @@ fn time<const D: usize>(
     scene: String,
     threads: usize,
 ) -> anyhow::Result<BenchCase> {
-    let mut warm = FixedSteps { dt, steps: WARM_UP };
+    let warm_up = WARM_UP.max(2 * sim.settings().preconditioner_refresh + 1);
+    let mut warm = FixedSteps { dt, steps: warm_up };
     driver::drive(&mut sim, &mut warm, &mut [], None).map_err(|e| anyhow::anyhow!("{e}"))?;
     sim.reset_timers();
     let it0 = sim.ppe_iterations_total();
@@ -108,6 +117,10 @@ fn time<const D: usize>(
         timers: sim.timers(),
         ppe_iterations: (sim.ppe_iterations_total() - it0) as f64 / steps.max(1) as f64,
         viscous_iterations: (sim.viscous_iterations_total() - vi0) as f64 / steps.max(1) as f64,
+        preconditioner: sim
+            .ppe_preconditioner()
+            .map_or_else(|| "none".into(), |p| format!("{p:?}").to_lowercase()),
+        warm_up_steps: warm_up,
     })
 }
 
