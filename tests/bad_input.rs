@@ -407,6 +407,14 @@ fn values_that_used_to_be_clamped_are_refused() {
         "at least 1",
     );
     refused(
+        &GOOD.replace(
+            "\"name\"",
+            "\"solver\": {\"viscous_tolerance\": 0}, \"name\"",
+        ),
+        "solver.viscous_tolerance",
+        "must lie in",
+    );
+    refused(
         &GOOD.replace("\"name\"", "\"threads\": 100000, \"name\""),
         "threads",
         "at most",

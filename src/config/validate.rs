@@ -38,6 +38,7 @@ pub(super) fn in_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Refu
 /// Validate the numerical settings of the `solver` block.
 pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
     in_range("solver.ppe_tolerance", s.ppe_tolerance, 0.0, 0.1)?;
+    in_range("solver.viscous_tolerance", s.viscous_tolerance, 0.0, 0.1)?;
     if s.ppe_max_iterations == 0 {
         return refuse("solver.ppe_max_iterations", "must be at least 1");
     }

@@ -74,7 +74,11 @@ impl<const D: usize> Simulation<D> {
                 Ok(0)
             }
             ViscousIntegration::Implicit | ViscousIntegration::Auto => {
-                // Crank–Nicolson: (I − Δt/2 ν∇²) u* = u^n + Δt/2 ν∇²u^n + Δt a.
+                // Crank–Nicolson: (I − Δt/2 ν∇²) u* = u^n + Δt/2 ν∇²u^n + Δt a, started from
+                // the explicit step. (Adding the previous step's correction to its explicit step
+                // was measured worse, 3.65 → 3.95 iterations at 10 000 particles and 13.3 →
+                // 14.3 at 100 000: Crank–Nicolson flips the sign of the stiff modes every step,
+                // so their correction alternates.)
                 let theta = 0.5 * dt * nu;
                 w.x.resize(n * D, 0.0);
                 for c in 0..D {
@@ -97,7 +101,7 @@ impl<const D: usize> Simulation<D> {
                     val: &w.sys,
                 };
                 let tol = Tolerance {
-                    relative: self.settings.ppe_tolerance,
+                    relative: self.settings.viscous_tolerance,
                     max_iterations: self.settings.ppe_max_iterations,
                 };
                 let SolveStats { iterations, .. } = linear_solve::solve(

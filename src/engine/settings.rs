@@ -71,9 +71,11 @@ impl Default for Shifting {
 pub struct SolverSettings {
     /// Relative residual at which the PPE solve stops.
     pub ppe_tolerance: f64,
-    /// Iteration cap of the PPE solve.
+    /// Iteration cap of the PPE solve (and of the viscous one).
     pub ppe_max_iterations: usize,
-    /// Preconditioner of the PPE (and viscous) solves.
+    /// Relative residual at which the implicit viscous (Crank–Nicolson) solve stops.
+    pub viscous_tolerance: f64,
+    /// Preconditioner of the PPE solve (the viscous one, diagonally dominant, uses Jacobi).
     pub preconditioner: Preconditioner,
     /// Rebuild the PPE preconditioner's factorisation every this many steps (1 = every step).
     pub preconditioner_refresh: usize,
@@ -131,6 +133,7 @@ impl Default for SolverSettings {
         Self {
             ppe_tolerance: 1e-8,
             ppe_max_iterations: 2000,
+            viscous_tolerance: 1e-8,
             preconditioner: Preconditioner::Auto,
             preconditioner_refresh: 10,
             pressure_gradient: GradientForm::Difference,
