@@ -3,14 +3,20 @@
 //! 40k particles); a multigrid V-cycle's does not, because each level removes the error
 //! components the smoother leaves at its own scale.
 //!
-//! Setup (Vaněk, Mandel & Brezina 1996): strength of connection |a_ij| ≥ θ √(a_ii a_jj);
+//! Setup (Vaněk, Mandel & Brezina 1996): strength of connection |a_ij| ≥ θ max_k |a_ik|;
 //! greedy aggregation over the strong graph; the tentative prolongator (one aggregate, one
 //! coarse unknown, the constant the Laplacian annihilates); one damped-Jacobi sweep on it,
 //! P = (I − ω D⁻¹A) P_t with ω = 4/(3ρ) and ρ ≥ ρ(D⁻¹A) from Gershgorin; the Galerkin coarse
 //! matrix PᵀAP. Levels are added until the coarsest has at most `COARSEST` unknowns, which are
 //! solved by dense Cholesky. The cycle is V(1,1): forward Gauss–Seidel before the coarse
 //! correction and backward after it, so the preconditioner is symmetric positive definite and
-//! CG may use it.
+//! CG may use it. The sweeps are hybrid: each level's rows are cut into contiguous blocks of
+//! about `BLOCK_ROWS` (particle order is spatial, so a block is a slab), Gauss–Seidel within a
+//! block and Jacobi between blocks, so that blocks run on separate threads. The pre-smoother
+//! is M = D + L_in (L_in: the lower part within blocks), the post-smoother its transpose, and
+//! M + Mᵀ − A = D − A_between is diagonally dominant for a Laplacian, so the cycle stays
+//! symmetric positive definite. The blocks are fixed by the matrix, not by the thread count,
+//! so the result does not depend on how many threads run.
 //!
 //! Rows with no strong connection (the pinned particle of a periodic PPE, Dirichlet rows of a
 //! free surface: identity rows) belong to no aggregate; the smoother solves them exactly.
@@ -19,6 +25,7 @@ use faer::dyn_stack::{MemStack, StackReq};
 use faer::matrix_free::{LinOp, Precond};
 use faer::{MatMut, MatRef, Par};
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 
 /// Strength threshold θ, against the row's largest off-diagonal entry: |a_ij| ≥ θ max_k |a_ik|.
 /// The symmetric measure |a_ij|/√(a_ii a_jj) finds nothing strong at θ = 0.08 in a 3D SPH row,
@@ -34,6 +41,8 @@ const DENSE_LIMIT: usize = 2000;
 const COARSEST: usize = 256;
 /// Most levels built.
 const MAX_LEVELS: usize = 12;
+/// Rows per smoother block (at least one block a level).
+const BLOCK_ROWS: usize = 4096;
 
 /// A sparse matrix in compressed rows.
 #[derive(Clone, Debug, Default)]
@@ -131,15 +140,98 @@ impl Csr {
     }
 }
 
-/// One level of the hierarchy: its matrix split into the diagonal and the off-diagonal part
-/// (with 32-bit columns: the cycle is bound by memory traffic), and the prolongator from the
-/// next coarser level with its transpose, the restriction, both applied as gathers.
+/// One level of the hierarchy: its matrix split into the diagonal, the off-diagonal part
+/// within each row's smoother block (columns local to the block) and the part between blocks
+/// (32-bit columns: the cycle is bound by memory traffic), and the prolongator from the next
+/// coarser level with its transpose, the restriction, both applied as gathers.
 #[derive(Clone, Debug)]
 struct Level {
     diag: Vec<f64>,
-    off: Lean,
+    inner: Lean,
+    between: Lean,
+    /// Block k holds rows starts[k]..starts[k + 1].
+    starts: Vec<usize>,
     p: Lean,
     r: Lean,
+}
+
+impl Level {
+    fn new(a: &Csr, diag: Vec<f64>, p: &Csr, r: &Csr) -> Self {
+        let n = a.nrows();
+        let blocks = (n / BLOCK_ROWS).max(1);
+        let starts: Vec<usize> = (0..=blocks).map(|k| k * n / blocks).collect();
+        let block = |i: usize| starts.partition_point(|&s| s <= i) - 1;
+        let inner = Lean::mapped(a, |i, j| {
+            let b = block(i);
+            (i != j && block(j) == b).then(|| j - starts[b])
+        });
+        let between = Lean::mapped(a, |i, j| (block(j) != block(i)).then_some(j));
+        Level {
+            diag,
+            inner,
+            between,
+            starts,
+            p: Lean::mapped(p, |_, j| Some(j)),
+            r: Lean::mapped(r, |_, j| Some(j)),
+        }
+    }
+
+    /// The rows of x, cut at the block boundaries.
+    fn blocks_of<'a>(&self, mut x: &'a mut [f64]) -> Vec<&'a mut [f64]> {
+        let mut out = Vec::with_capacity(self.starts.len() - 1);
+        for w in self.starts.windows(2) {
+            let (head, tail) = x.split_at_mut(w[1] - w[0]);
+            out.push(head);
+            x = tail;
+        }
+        out
+    }
+
+    /// One hybrid Gauss–Seidel sweep on A x = b, forward or backward within each block, the
+    /// other blocks' values taken from `old` (none: they are zero).
+    fn sweep(&self, b: &[f64], x: &mut [f64], old: Option<&[f64]>, backward: bool) {
+        let starts = &self.starts;
+        self.blocks_of(x)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, xb)| {
+                let (s, len) = (starts[k], xb.len());
+                let mut row = |l: usize| {
+                    let i = s + l;
+                    let mut v = b[i] - self.inner.row_dot(i, xb);
+                    if let Some(old) = old {
+                        v -= self.between.row_dot(i, old);
+                    }
+                    xb[l] = v / self.diag[i];
+                };
+                if backward {
+                    (0..len).rev().for_each(&mut row);
+                } else {
+                    (0..len).for_each(&mut row);
+                }
+            });
+    }
+
+    /// b − A x.
+    fn residual(&self, b: &[f64], x: &[f64]) -> Vec<f64> {
+        let mut res = vec![0.0; b.len()];
+        let starts = &self.starts;
+        self.blocks_of(&mut res)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, rb)| {
+                let s = starts[k];
+                let xb = &x[s..starts[k + 1]];
+                for (l, r) in rb.iter_mut().enumerate() {
+                    let i = s + l;
+                    *r = b[i]
+                        - self.diag[i] * x[i]
+                        - self.inner.row_dot(i, xb)
+                        - self.between.row_dot(i, x);
+                }
+            });
+        res
+    }
 }
 
 /// Compressed rows with 32-bit columns and values, for the cycle: a preconditioner needs no
@@ -153,7 +245,8 @@ struct Lean {
 }
 
 impl Lean {
-    fn of(a: &Csr, keep: impl Fn(usize, usize) -> bool) -> Self {
+    /// The entries (i, j) of `a` that `column` keeps, stored at the column it returns.
+    fn mapped(a: &Csr, column: impl Fn(usize, usize) -> Option<usize>) -> Self {
         let mut l = Lean {
             ptr: vec![0],
             col: Vec::with_capacity(a.col.len()),
@@ -161,8 +254,8 @@ impl Lean {
         };
         for i in 0..a.nrows() {
             for k in a.ptr[i]..a.ptr[i + 1] {
-                if keep(i, a.col[k]) {
-                    l.col.push(a.col[k] as u32);
+                if let Some(c) = column(i, a.col[k]) {
+                    l.col.push(c as u32);
                     l.val.push(a.val[k] as f32);
                 }
             }
@@ -328,12 +421,7 @@ impl Amg {
             let p = prolongator(&a, &diag, &agg, count);
             let r = p.transpose();
             let coarse = r.matmul(&a.matmul(&p));
-            levels.push(Level {
-                off: Lean::of(&a, |i, j| i != j),
-                diag,
-                p: Lean::of(&p, |_, _| true),
-                r: Lean::of(&r, |_, _| true),
-            });
+            levels.push(Level::new(&a, diag, &p, &r));
             a = coarse;
         }
         let n = a.nrows();
@@ -375,27 +463,23 @@ impl Amg {
             x.copy_from_slice(sol.as_slice());
             return;
         };
-        let (a, d) = (&level.off, &level.diag);
-        let n = d.len();
         x.iter_mut().for_each(|v| *v = 0.0);
-        // Forward Gauss–Seidel.
-        for i in 0..n {
-            x[i] = (b[i] - a.row_dot(i, x)) / d[i];
-        }
-        let res: Vec<f64> = (0..n)
-            .map(|i| b[i] - d[i] * x[i] - a.row_dot(i, x))
-            .collect();
+        level.sweep(b, x, None, false);
+        let res = level.residual(b, x);
         let nc = level.r.nrows();
-        let bc: Vec<f64> = (0..nc).map(|c| level.r.row_dot(c, &res)).collect();
+        let mut bc = vec![0.0; nc];
+        bc.par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(c, v)| *v = level.r.row_dot(c, &res));
         let mut xc = vec![0.0; nc];
         self.cycle(l + 1, &bc, &mut xc);
-        for (i, xi) in x.iter_mut().enumerate() {
-            *xi += level.p.row_dot(i, &xc);
-        }
-        // Backward Gauss–Seidel.
-        for i in (0..n).rev() {
-            x[i] = (b[i] - a.row_dot(i, x)) / d[i];
-        }
+        x.par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, xi)| *xi += level.p.row_dot(i, &xc));
+        let old = x.to_vec();
+        level.sweep(b, x, Some(&old), true);
     }
 }
 
