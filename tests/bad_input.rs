@@ -211,6 +211,16 @@ fn a_drop_too_large_for_its_box_is_refused() {
 }
 
 #[test]
+fn an_ellipse_turned_beyond_a_quarter_turn_is_refused() {
+    refused_by(
+        "oscillate",
+        &DROP.replace("\"amplitude\": 0.05", "\"amplitude\": 0.05, \"angle\": 135"),
+        "oscillation.perturbation.angle",
+        "[-90, 90] degrees",
+    );
+}
+
+#[test]
 fn a_drop_with_too_few_particles_across_is_refused() {
     refused_by(
         "droplet",

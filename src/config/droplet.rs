@@ -117,10 +117,15 @@ pub enum Perturbation {
         /// r0 (length).
         r0: f64,
     },
-    /// An ellipse of semi-axes R(1 + ε) and R/(1 + ε) (area kept), released at rest.
+    /// An ellipse of semi-axes R(1 + ε) and R/(1 + ε) (area kept), released at rest, its long
+    /// axis turned by `angle` from the lattice's x axis (a 45° drop oscillates along the
+    /// lattice's diagonals: the test of the operators' lattice anisotropy).
     Ellipse {
         /// ε (dimensionless).
         amplitude: f64,
+        /// Angle of the long axis from x, in the x–y plane (degrees).
+        #[serde(default)]
+        angle: f64,
     },
 }
 
@@ -142,7 +147,10 @@ impl Default for OscillationConfig {
     fn default() -> Self {
         Self {
             mode: 2,
-            perturbation: Perturbation::Ellipse { amplitude: 0.05 },
+            perturbation: Perturbation::Ellipse {
+                amplitude: 0.05,
+                angle: 0.0,
+            },
             periods: Some(3.0),
             duration: None,
         }

@@ -365,7 +365,7 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     pif(&e.fluid.pif, support, dr.box_length)?;
     // The drop's widest extent: an ellipse reaches R(1 + ε) along x.
     let stretch = match (oscillating, e.oscillation.perturbation) {
-        (true, Perturbation::Ellipse { amplitude }) => 1.0 + amplitude.abs(),
+        (true, Perturbation::Ellipse { amplitude, .. }) => 1.0 + amplitude.abs(),
         _ => 1.0,
     };
     let mut radii = vec![("droplet.radius".to_string(), dr.radius)];
@@ -415,8 +415,14 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
                 positive("oscillation.perturbation.v0", v0)?;
                 positive("oscillation.perturbation.r0", r0)?;
             }
-            Perturbation::Ellipse { amplitude } => {
+            Perturbation::Ellipse { amplitude, angle } => {
                 in_range("oscillation.perturbation.amplitude", amplitude, 0.0, 0.5)?;
+                if !(angle.is_finite() && angle.abs() <= 90.0) {
+                    return refuse(
+                        "oscillation.perturbation.angle",
+                        format!("must lie in [-90, 90] degrees (got {angle})"),
+                    );
+                }
             }
         }
         match (o.duration, o.periods) {

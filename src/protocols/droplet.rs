@@ -56,6 +56,14 @@ pub fn surface_forces<const D: usize>(
     }
 }
 
+/// The angle of the released ellipse's long axis from x (radians; 0 for other perturbations).
+pub fn perturbation_angle(exp: &DropletExperiment) -> f64 {
+    match exp.oscillation.perturbation {
+        Perturbation::Ellipse { angle, .. } => angle.to_radians(),
+        Perturbation::Velocity { .. } => 0.0,
+    }
+}
+
 /// The drop of radius `radius` at rest (or perturbed, when `perturbed`) in the centre of its box.
 pub fn build<const D: usize>(
     exp: &DropletExperiment,
@@ -67,10 +75,15 @@ pub fn build<const D: usize>(
     let domain = PeriodicBox::new(Vect::<D>::repeat(l));
     let centre = Vect::<D>::repeat(0.5 * l);
     let semi_axes = match (perturbed, exp.oscillation.perturbation) {
-        (true, Perturbation::Ellipse { amplitude }) => mode2_semi_axes::<D>(radius, amplitude),
+        (true, Perturbation::Ellipse { amplitude, .. }) => mode2_semi_axes::<D>(radius, amplitude),
         _ => Vect::<D>::repeat(radius),
     };
-    let pos = lattice_drop(centre, semi_axes, l0);
+    let angle = if perturbed {
+        perturbation_angle(exp)
+    } else {
+        0.0
+    };
+    let pos = lattice_drop(centre, semi_axes, angle, l0);
     let mut b = SimulationBuilder::new(
         domain,
         pos.clone(),

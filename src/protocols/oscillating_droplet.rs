@@ -69,14 +69,17 @@ impl OscillatingRun {
 /// ε = 0.05 ellipse's 0.1 (dimensionless).
 pub const MAX_DEFORMATION: f64 = 0.5;
 
-/// Mode-2 deformation (I_xx − I_yy)/(I_xx + I_yy) about the centre of mass (dimensionless).
-pub fn deformation<const D: usize>(sim: &Simulation<D>) -> f64 {
+/// Mode-2 deformation along axes turned by `angle` (radians) from x, about the centre of
+/// mass: ((I_xx − I_yy) cos 2θ + 2 I_xy sin 2θ)/(I_xx + I_yy), (I_xx − I_yy)/(I_xx + I_yy) at
+/// θ = 0 (dimensionless).
+pub fn deformation<const D: usize>(sim: &Simulation<D>, angle: f64) -> f64 {
     let c = droplet::centre(sim);
-    let (xx, yy) = sim.pos().iter().fold((0.0, 0.0), |(a, b), r| {
+    let (xx, yy, xy) = sim.pos().iter().fold((0.0, 0.0, 0.0), |(a, b, e), r| {
         let d = r - c;
-        (a + d[0] * d[0], b + d[1] * d[1])
+        (a + d[0] * d[0], b + d[1] * d[1], e + d[0] * d[1])
     });
-    (xx - yy) / (xx + yy)
+    let (s, co) = (2.0 * angle).sin_cos();
+    ((xx - yy) * co + 2.0 * xy * s) / (xx + yy)
 }
 
 /// Run length (time): `duration`, or `periods` Rayleigh periods of the prescribed σ.
@@ -104,10 +107,11 @@ pub fn run<const D: usize>(exp: &DropletExperiment, ctx: &RunContext<'_>) -> Osc
     let scale = droplet::speed_scale(exp, &sim, r_eq);
     sim.set_speed_limit(100.0 * scale.max(sim.l0() / t_run));
     let first_view = droplet::particle_view(&sim);
-    let mut samples = vec![(0.0, deformation(&sim))];
+    let angle = droplet::perturbation_angle(exp);
+    let mut samples = vec![(0.0, deformation(&sim, angle))];
     let limit = MAX_DEFORMATION.max(1.5 * samples[0].1.abs());
     let mut observe = |sim: &Simulation<D>, _: &StepReport| {
-        let d = deformation(sim);
+        let d = deformation(sim, angle);
         samples.push((sim.t(), d));
         ctx.report("drop", sim.t(), t_run, "ringing");
         if d.abs() > limit {

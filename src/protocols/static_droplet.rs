@@ -103,12 +103,15 @@ pub fn run<const D: usize>(
     let mut sim = match exp.equilibrium.initial_ellipse {
         Some(amplitude) => {
             let mut shaped = exp.clone();
-            shaped.oscillation.perturbation = Perturbation::Ellipse { amplitude };
+            shaped.oscillation.perturbation = Perturbation::Ellipse {
+                amplitude,
+                angle: 0.0,
+            };
             droplet::build::<D>(&shaped, radius, true)
         }
         None => droplet::build::<D>(exp, radius, false),
     };
-    let deformation_start = deformation(&sim);
+    let deformation_start = deformation(&sim, 0.0);
     let r_eq = equivalent_radius(D, sim.len(), sim.volume());
     let q = &exp.equilibrium;
     let scale = droplet::speed_scale(exp, &sim, r_eq);
@@ -137,7 +140,7 @@ pub fn run<const D: usize>(
             u_max: sim.u_max(),
             p_inner: sum / count.max(1) as f64 + p_virial,
             p_virial,
-            deformation: deformation(sim),
+            deformation: deformation(sim, 0.0),
         });
         ctx.report(&unit, sim.t(), q.duration, "settling");
         settled = sim.steps() >= 20 && peak > 0.0 && ke < q.kinetic_energy_ratio * peak;
@@ -191,7 +194,7 @@ pub fn run<const D: usize>(
         sigma: laplace_sigma(D, p_inner, r_eq),
         u_max_end: sim.u_max(),
         deformation_start,
-        deformation_end: deformation(&sim),
+        deformation_end: deformation(&sim, 0.0),
         surface_particles: sim.surface().iter().filter(|&&s| s).count(),
         isolated_particles: free_surface::isolated(sim.pairs()),
         cost: Cost::of(&sim, clock.elapsed().as_secs_f64()),

@@ -2,10 +2,17 @@
 
 use crate::engine::domain::Vect;
 
-/// Lattice points c + (k + ½) L0 inside the ellipsoid Σ ((x_k − c_k)/a_k)² < 1, where
-/// `semi_axes` are the a_k (length); the lattice is symmetric about c, so the drop has no mode-2
-/// content of its own.
-pub fn lattice_drop<const D: usize>(centre: Vect<D>, semi_axes: Vect<D>, l0: f64) -> Vec<Vect<D>> {
+/// Lattice points c + (k + ½) L0 inside the ellipsoid Σ ((x'_k)/a_k)² < 1, where x' is the
+/// offset from c turned by −`angle` (radians) in the x–y plane and `semi_axes` are the a_k
+/// (length); the lattice is symmetric about c, so a circular drop has no mode-2 content of its
+/// own.
+pub fn lattice_drop<const D: usize>(
+    centre: Vect<D>,
+    semi_axes: Vect<D>,
+    angle: f64,
+    l0: f64,
+) -> Vec<Vect<D>> {
+    let (sin, cos) = angle.sin_cos();
     let reach = semi_axes.max();
     let k = (reach / l0).ceil() as i64 + 1;
     let side = (2 * k) as usize;
@@ -18,7 +25,10 @@ pub fn lattice_drop<const D: usize>(centre: Vect<D>, semi_axes: Vect<D>, l0: f64
                 idx /= side;
                 r[c] = (kc as f64 + 0.5) * l0;
             }
-            let q: f64 = (0..D).map(|c| (r[c] / semi_axes[c]).powi(2)).sum();
+            let mut turned = r;
+            turned[0] = cos * r[0] + sin * r[1];
+            turned[1] = -sin * r[0] + cos * r[1];
+            let q: f64 = (0..D).map(|k| (turned[k] / semi_axes[k]).powi(2)).sum();
             (q < 1.0).then_some(centre + r)
         })
         .collect()
@@ -70,9 +80,37 @@ mod tests {
     #[test]
     fn disc_area_matches_the_circle() {
         let l0 = 0.01;
-        let pts = lattice_drop(Vect::<2>::new(0.5, 0.5), Vect::<2>::repeat(0.2), l0);
+        let pts = lattice_drop(Vect::<2>::new(0.5, 0.5), Vect::<2>::repeat(0.2), 0.0, l0);
         let r = equivalent_radius(2, pts.len(), l0 * l0);
         assert!((r / 0.2 - 1.0).abs() < 0.01, "{r}");
+    }
+
+    /// A turned ellipse's second moments are the continuum ellipse's, (a² − b²)/(a² + b²) along
+    /// its long axis and none across, at 0° and at 45° to the lattice (R/L0 = 24, ε = 0.05).
+    /// Along: within 10%, because the lattice's staircase edge moves the small difference
+    /// I_xx − I_yy (measured: −6.4% at 0°, −3.1% at 45°); across: zero by symmetry, to rounding.
+    #[test]
+    fn turned_ellipse_has_the_moments_of_the_continuum_one() {
+        let (l0, radius, eps) = (0.2 / 24.0, 0.2, 0.05);
+        let ax = mode2_semi_axes::<2>(radius, eps);
+        let expect = (ax[0].powi(2) - ax[1].powi(2)) / (ax[0].powi(2) + ax[1].powi(2));
+        for degrees in [0.0f64, 45.0] {
+            let c = Vect::<2>::new(0.5, 0.5);
+            let pts = lattice_drop(c, ax, degrees.to_radians(), l0);
+            let (xx, yy, xy) = pts.iter().fold((0.0, 0.0, 0.0), |(a, b, e), r| {
+                let d = r - c;
+                (a + d[0] * d[0], b + d[1] * d[1], e + d[0] * d[1])
+            });
+            let (s, co) = (2.0 * degrees.to_radians()).sin_cos();
+            let along = ((xx - yy) * co + 2.0 * xy * s) / (xx + yy);
+            let across = (-(xx - yy) * s + 2.0 * xy * co) / (xx + yy);
+            println!("{degrees}°: along {along}, across {across}, continuum {expect}");
+            assert!(
+                (along / expect - 1.0).abs() < 0.1,
+                "{degrees}°: {along} vs {expect}"
+            );
+            assert!(across.abs() < 1e-9 * expect, "{degrees}°: {across}");
+        }
     }
 
     #[test]

@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 24] = [
+pub const BUNDLED: [(&str, &str); 25] = [
     ("sweep", "experiments/saos.json"),
     ("sweep", "experiments/saos_3d.json"),
     ("sweep", "experiments/saos_oldroyd_b.json"),
@@ -13,6 +13,8 @@ pub const BUNDLED: [(&str, &str); 24] = [
     ("droplet", "experiments/droplet_static_3d.json"),
     ("droplet", "experiments/droplet_relaxation.json"),
     ("oscillate", "experiments/droplet_oscillating.json"),
+    // The same drop released along the lattice's diagonal: the viscous operator's anisotropy.
+    ("oscillate", "experiments/droplet_oscillating_45.json"),
     ("oscillate", "experiments/droplet_adami.json"),
     ("oscillate", "experiments/droplet_oscillating_3d.json"),
     ("film", "experiments/film.json"),
