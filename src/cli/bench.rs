@@ -19,8 +19,8 @@ pub struct BenchArgs {
     /// Steps timed per case (after 10 warm-up steps, or 2 refresh periods + 1 if more).
     #[arg(long, default_value_t = 20)]
     steps: usize,
-    /// PPE preconditioner: auto (ICT and AMG tried for a refresh window each, the cheaper
-    /// kept), amg, ict, ic0 or jacobi.
+    /// PPE preconditioner: auto (ICT, and AMG once a refresh window of ICT solves averages
+    /// more than 12 iterations), amg, ict, ic0 or jacobi.
     #[arg(long, default_value = "auto", conflicts_with = "droplet_boxes")]
     preconditioner: String,
     /// Rebuild the PPE factorisation every this many steps.
