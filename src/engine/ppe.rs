@@ -86,6 +86,26 @@ pub fn solve_dirichlet(
 ) -> Result<SolveStats, SolveFailure> {
     let PpeWorkspace { sys, x, precond } = ws;
     let (pattern, fixed, values) = (neg_lap.pattern, bc.fixed, bc.values);
+    // Solve for q = p − c, c the mean prescribed value. The relative tolerance is measured
+    // against ‖b‖, and a drop's Laplace pressure σκ, shared by every surface particle, would
+    // otherwise dominate ‖b‖ through the rows next to the surface (−A_ij·σκ, of order σκ/L0²)
+    // while adding nothing the solve must find: the tolerance would then hold the dynamic
+    // pressure only loosely.
+    let (count, sum) = fixed
+        .iter()
+        .zip(values)
+        .filter(|(&f, _)| f)
+        .fold((0usize, 0.0), |(n, s), (_, &v)| (n + 1, s + v));
+    let shift = if count > 0 { sum / count as f64 } else { 0.0 };
+    if shift != 0.0 {
+        // A (c·1) by the column sums (the stored matrix is symmetric): the operator's rows sum
+        // to zero only up to rounding and corrections, so the shift is applied exactly.
+        for i in 0..pattern.n() {
+            let col = pattern.col_ptr[i]..pattern.col_ptr[i + 1];
+            rhs[i] -= shift * neg_lap.val[col].iter().sum::<f64>();
+        }
+    }
+    let values_q = |i: usize| values[i] - shift;
     sys.clear();
     sys.extend_from_slice(neg_lap.val);
     // Known values move to the right-hand side and their rows and columns are eliminated, so
@@ -95,7 +115,7 @@ pub fn solve_dirichlet(
         for (v, &r) in sys[col.clone()].iter_mut().zip(&pattern.row_idx[col]) {
             if r != i && (fixed[i] || fixed[r]) {
                 if fixed[i] && !fixed[r] {
-                    rhs[r] -= *v * values[i];
+                    rhs[r] -= *v * values_q(i);
                 }
                 *v = 0.0;
             }
@@ -104,18 +124,13 @@ pub fn solve_dirichlet(
     for i in 0..pattern.n() {
         if fixed[i] {
             sys[pattern.diag[i]] = 1.0;
-            rhs[i] = values[i];
+            rhs[i] = values_q(i);
         }
     }
     x.clear();
-    x.extend(
-        p.iter()
-            .zip(fixed)
-            .zip(values)
-            .map(|((&v, &f), &b)| if f { b } else { v }),
-    );
+    x.extend((0..p.len()).map(|i| if fixed[i] { values_q(i) } else { p[i] - shift }));
     let op = SymOp { pattern, val: sys };
     let stats = precond.solve_with(op, rhs, x, settings)?;
-    p.copy_from_slice(x);
+    p.iter_mut().zip(x.iter()).for_each(|(p, q)| *p = q + shift);
     Ok(stats)
 }
