@@ -283,6 +283,12 @@ fn bad_relaxation_and_exact_theory_tolerances_are_refused() {
         "free_surface.pressure_at",
         "unknown variant",
     );
+    refused_by(
+        "oscillate",
+        &with(r#""free_surface": { "threshold": 0.9, "hysteresis": 0.2 }"#),
+        "free_surface.hysteresis",
+        "must lie in [0, 1 − threshold]",
+    );
 }
 
 #[test]

@@ -502,6 +502,17 @@ pub(super) fn free_surface(fs: &crate::engine::free_surface::FreeSurface) -> Res
             ),
         );
     }
+    let band = fs.hysteresis;
+    if !(band.is_finite() && band >= 0.0 && fs.threshold + band <= 1.0) {
+        return refuse(
+            "free_surface.hysteresis",
+            format!(
+                "must lie in [0, 1 − threshold] = [0, {}]: the surface flag is released at \
+                 threshold + hysteresis, a fraction of the full Shepard sum (got {band})",
+                1.0 - fs.threshold
+            ),
+        );
+    }
     Ok(())
 }
 

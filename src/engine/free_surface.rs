@@ -12,6 +12,10 @@ use serde::{Deserialize, Serialize};
 pub struct FreeSurface {
     /// A particle whose Shepard sum Σ_j V W_ij falls below this is on the surface (dimensionless).
     pub threshold: f64,
+    /// A surface particle stays on the surface until its Shepard sum exceeds `threshold` plus
+    /// this band (dimensionless): without it a particle hovering at the threshold flips its
+    /// PPE row between Dirichlet and interior every few steps, and each flip kicks its pressure.
+    pub hysteresis: f64,
     /// Use the renormalised gradient L_i Σ V (p_j − p_i) ∇W for the pressure (exact for linear
     /// fields on a truncated support).
     pub corrected_gradient: bool,
@@ -34,10 +38,18 @@ pub enum PressureAt {
     Edge,
 }
 
+/// The default hysteresis band of the surface flag (dimensionless Shepard sum): it stays below
+/// the second lattice layer's Shepard sum (≥ 0.946 at h = 1.5 L0), so a settled drop flags no
+/// extra layer. Measured on the Adami drop under 10⁻⁹ changes of V0: the damping error spreads
+/// over −3…−30% without it and −4.7…−7.9% with it; bands of 0.05 and 0.1 reach the second
+/// layer and shorten the period by a further 0.3–0.9%.
+pub const HYSTERESIS: f64 = 0.03;
+
 impl Default for FreeSurface {
     fn default() -> Self {
         Self {
             threshold: 0.9,
+            hysteresis: HYSTERESIS,
             corrected_gradient: true,
             pressure_at: PressureAt::Centres,
         }
@@ -68,8 +80,17 @@ pub fn pressure_to_centres<const D: usize>(
         });
 }
 
-/// Surface flags from Shepard sums.
-pub fn detect(shepard: &[f64], threshold: f64, surface: &mut Vec<bool>) {
+/// Surface flags from Shepard sums: below `threshold` a particle is on the surface; one that
+/// was on the surface at the previous call (`surface` holds its flags) stays there until its sum
+/// reaches `threshold + hysteresis`. The first call (flags of another length) has no history.
+pub fn detect(shepard: &[f64], threshold: f64, hysteresis: f64, surface: &mut Vec<bool>) {
+    if surface.len() == shepard.len() {
+        surface
+            .iter_mut()
+            .zip(shepard)
+            .for_each(|(f, &s)| *f = s < threshold || (*f && s < threshold + hysteresis));
+        return;
+    }
     surface.clear();
     surface.extend(shepard.iter().map(|&s| s < threshold));
 }
@@ -128,4 +149,27 @@ pub fn carry_normal_forces<const D: usize>(
                 *a -= inward * an;
             }
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::detect;
+
+    #[test]
+    fn a_surface_flag_is_released_only_above_the_band() {
+        let mut flags = Vec::new();
+        // No history: the threshold alone decides.
+        detect(&[0.89, 0.91, 0.95], 0.9, 0.03, &mut flags);
+        assert_eq!(flags, [true, false, false]);
+        // The first particle rises into the band: it stays on the surface; the second,
+        // interior, is not pulled onto it by the band.
+        detect(&[0.92, 0.92, 0.95], 0.9, 0.03, &mut flags);
+        assert_eq!(flags, [true, false, false]);
+        // Above threshold + band it is released.
+        detect(&[0.931, 0.92, 0.89], 0.9, 0.03, &mut flags);
+        assert_eq!(flags, [false, false, true]);
+        // Without a band the threshold alone decides at every call.
+        detect(&[0.92, 0.92, 0.899], 0.9, 0.0, &mut flags);
+        assert_eq!(flags, [false, false, true]);
+    }
 }

@@ -231,7 +231,12 @@ impl<const D: usize> Simulation<D> {
         let w = &mut self.work;
         self.shepard.resize(self.pos.len(), 0.0);
         operators::shepard(&w.pairs, self.volume, self.kernel.w(0.0), &mut self.shepard);
-        free_surface::detect(&self.shepard, fs.threshold, &mut self.surface);
+        free_surface::detect(
+            &self.shepard,
+            fs.threshold,
+            fs.hysteresis,
+            &mut self.surface,
+        );
         free_surface::near_surface(&w.pairs, &self.surface, &mut w.band);
         free_surface::shepard_gradient(&w.pairs, self.volume, &mut w.normal);
         if fs.corrected_gradient {
