@@ -100,9 +100,9 @@ pub fn solve_dirichlet(
     if shift != 0.0 {
         // A (c·1) by the column sums (the stored matrix is symmetric): the operator's rows sum
         // to zero only up to rounding and corrections, so the shift is applied exactly.
-        for i in 0..pattern.n() {
+        for (i, b) in rhs.iter_mut().enumerate() {
             let col = pattern.col_ptr[i]..pattern.col_ptr[i + 1];
-            rhs[i] -= shift * neg_lap.val[col].iter().sum::<f64>();
+            *b -= shift * neg_lap.val[col].iter().sum::<f64>();
         }
     }
     let values_q = |i: usize| values[i] - shift;
