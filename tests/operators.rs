@@ -4,7 +4,8 @@ mod common;
 use common::{cloud, gain, rel_l2, Cloud};
 use rheo::engine::domain::Vect;
 use rheo::engine::operators::{
-    central_viscous, divergence, laplacian_correction, neg_laplacian_values, pressure_gradient,
+    central_viscous, corrected_divergence, divergence, gradient_correction, laplacian_correction,
+    neg_laplacian_values, pressure_gradient,
 };
 use rheo::engine::ppe::{solve_periodic, PpeWorkspace};
 use rheo::engine::settings::{GradientForm, SolverSettings};
@@ -158,6 +159,39 @@ fn divergence_of_a_linear_field_is_its_trace_away_from_the_seam() {
         "{worst} vs {moment_error}"
     );
     assert!(worst < 0.02);
+}
+
+#[test]
+fn corrected_divergence_of_a_linear_field_is_its_trace_on_a_disordered_set() {
+    // The kernel-gradient correction makes the first moment the identity at every particle, so
+    // the lattice's −1.63% (and a disordered set's scatter) leave the divergence of u = G r.
+    for &jitter in &[0.0, 0.03] {
+        let c = cloud::<2>(48, 1.3, 0.01, jitter);
+        let g = nalgebra::Matrix2::new(0.3, -1.1, 0.8, 0.4);
+        let u: Vec<Vect<2>> = c.pos.iter().map(|r| g * r).collect();
+        let (mut raw, mut cor) = (vec![0.0; u.len()], vec![0.0; u.len()]);
+        let mut l = Vec::new();
+        gradient_correction(&c.pairs, c.volume, &mut l);
+        divergence(&c.pairs, c.volume, &u, &mut raw);
+        corrected_divergence(&c.pairs, c.volume, &l, &u, &mut cor);
+        let margin = 2.0 * c.kernel.h;
+        let inside = |r: &Vect<2>| r.iter().all(|x| *x > margin && *x < 1.0 - margin);
+        let worst = |d: &[f64]| {
+            c.pos
+                .iter()
+                .zip(d)
+                .filter(|(r, _)| inside(r))
+                .map(|(_, d)| (d - 0.7).abs() / 0.7)
+                .fold(0.0, f64::max)
+        };
+        let (w_raw, w_cor) = (worst(&raw), worst(&cor));
+        println!("jitter {jitter}: raw worst {w_raw:.3e}, corrected worst {w_cor:.3e}");
+        assert!(w_cor < 1e-10, "corrected divergence off by {w_cor}");
+        assert!(
+            w_raw > 0.015,
+            "the raw divergence should show its lattice error: {w_raw}"
+        );
+    }
 }
 
 #[test]

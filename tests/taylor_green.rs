@@ -6,8 +6,7 @@ use rheo::scenes::taylor_green;
 use rheo_analysis::fit::exponential_rate;
 
 fn run(re: f64, n: usize) -> (f64, f64) {
-    // The default settings, kernel included (h = 1.5 L0, chosen because 1.3 L0 decays 4.3% too
-    // fast here; README).
+    // The default settings, kernel included (h = 1.5 L0).
     let h = KernelConfig::default().h_over_dx;
     let mut sim = taylor_green::simulation(n, re, h, SolverSettings::default());
     let nu = 1.0 / re;
@@ -24,23 +23,61 @@ fn run(re: f64, n: usize) -> (f64, f64) {
 }
 
 #[test]
-fn energy_decay_rate_re100_within_2_percent() {
+fn energy_decay_rate_re100_within_1_percent() {
     let (measured, exact) = run(100.0, 64);
     let err = measured / exact - 1.0;
     println!(
         "Re=100: measured {measured:.5}, exact {exact:.5}, error {:.3}%",
         100.0 * err
     );
-    assert!(err.abs() < 0.02, "decay-rate error {:.3}%", 100.0 * err);
+    assert!(err.abs() < 0.01, "decay-rate error {:.3}%", 100.0 * err);
 }
 
 #[test]
-fn energy_decay_rate_re10_within_2_percent() {
+fn energy_decay_rate_re10_within_1_percent() {
     let (measured, exact) = run(10.0, 64);
     let err = measured / exact - 1.0;
     println!(
         "Re=10: measured {measured:.5}, exact {exact:.5}, error {:.3}%",
         100.0 * err
     );
-    assert!(err.abs() < 0.02, "decay-rate error {:.3}%", 100.0 * err);
+    assert!(err.abs() < 0.01, "decay-rate error {:.3}%", 100.0 * err);
+}
+
+/// Peak speed against the exact U e^{bt} at t = 0.25 (Re 100, 64²), with and without the
+/// kernel-gradient correction, at h = 1.3 and 1.5 L0.
+fn peak_speed_error(h_over_dx: f64, kernel_correction: bool) -> f64 {
+    let settings = SolverSettings {
+        kernel_correction,
+        ..SolverSettings::default()
+    };
+    let mut sim = taylor_green::simulation(64, 100.0, h_over_dx, settings);
+    let t_end = 0.25;
+    while sim.t() < t_end - 1e-12 {
+        let dt = sim.limits(1.0).min().min(t_end - sim.t());
+        sim.step(dt).expect("Taylor–Green run stays stable");
+    }
+    let u_max = sim.vel().iter().map(|u| u.norm()).fold(0.0, f64::max);
+    u_max / (taylor_green::decay_rate(0.01, 1.0) * sim.t()).exp() - 1.0
+}
+
+#[test]
+fn kernel_correction_brings_the_peak_speed_to_the_exact_decay() {
+    for h in [1.3, 1.5] {
+        let (raw, cor) = (peak_speed_error(h, false), peak_speed_error(h, true));
+        println!(
+            "h = {h} L0: max|u| error raw {:+.3}%, corrected {:+.3}%",
+            100.0 * raw,
+            100.0 * cor
+        );
+        assert!(
+            cor.abs() < 0.003,
+            "corrected error {:.3}% at h = {h}",
+            100.0 * cor
+        );
+        assert!(
+            raw.abs() > 2.0 * cor.abs(),
+            "raw {raw} against corrected {cor}"
+        );
+    }
 }

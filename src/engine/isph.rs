@@ -305,6 +305,13 @@ impl<const D: usize> Simulation<D> {
 
         let clock = Instant::now();
         let w = &mut self.work;
+        // The kernel-gradient correction where a periodic scene's operators or its polymer
+        // need it (a free surface's is made with its flags).
+        let surface_made_it = self.free_surface.is_some_and(|fs| fs.corrected_gradient);
+        let kernel_correction = self.settings.kernel_correction;
+        if (kernel_correction || self.polymer.is_some()) && !surface_made_it {
+            operators::gradient_correction(&w.pairs, self.volume, &mut w.grad_corr);
+        }
         w.corr.resize(n, 1.0);
         if self.settings.laplacian_correction {
             operators::laplacian_correction(&w.pairs, self.volume, &mut w.corr);
@@ -381,9 +388,6 @@ impl<const D: usize> Simulation<D> {
         // The polymer's explicit force joins the others; its implicit part joins the viscosity.
         let nu = match &mut self.polymer {
             Some(p) => {
-                if self.free_surface.is_none() {
-                    operators::gradient_correction(&w.pairs, self.volume, &mut w.grad_corr);
-                }
                 let density = self.fluid.density;
                 p.begin(
                     &w.pairs,
@@ -406,7 +410,17 @@ impl<const D: usize> Simulation<D> {
         let clock = Instant::now();
         let w = &mut self.work;
         w.div.resize(n, 0.0);
-        operators::divergence(&w.pairs, self.volume, &w.ustar, &mut w.div);
+        if kernel_correction {
+            operators::corrected_divergence(
+                &w.pairs,
+                self.volume,
+                &w.grad_corr,
+                &w.ustar,
+                &mut w.div,
+            );
+        } else {
+            operators::divergence(&w.pairs, self.volume, &w.ustar, &mut w.div);
+        }
         // −∇²p = −ρ ∇·u*/Δt.
         let scale = -self.fluid.density / dt;
         w.rhs.clear();
@@ -450,7 +464,7 @@ impl<const D: usize> Simulation<D> {
 
         let clock = Instant::now();
         w.grad_p.resize(n, Vect::<D>::zeros());
-        if self.free_surface.is_some_and(|fs| fs.corrected_gradient) {
+        if kernel_correction || surface_made_it {
             operators::corrected_pressure_gradient(
                 &w.pairs,
                 self.volume,
@@ -496,7 +510,17 @@ impl<const D: usize> Simulation<D> {
             };
             shift_vectors(&input, &mut w.shift);
             w.grad_u.resize(n, SMatrix::zeros());
-            operators::velocity_gradient(&w.pairs, self.volume, &w.ustar, &mut w.grad_u);
+            if kernel_correction {
+                operators::corrected_velocity_gradient(
+                    &w.pairs,
+                    self.volume,
+                    &w.grad_corr,
+                    &w.ustar,
+                    &mut w.grad_u,
+                );
+            } else {
+                operators::velocity_gradient(&w.pairs, self.volume, &w.ustar, &mut w.grad_u);
+            }
             // First-order Taylor correction of the velocity carried to the shifted position.
             w.ustar
                 .par_iter_mut()

@@ -98,6 +98,25 @@ pub fn divergence<const D: usize>(pairs: &Pairs<D>, volume: f64, u: &[Vect<D>], 
     });
 }
 
+/// Corrected velocity divergence Σ_j V (u_j − u_i)·(L_i ∇_i W_ij) (1/time): the trace of the
+/// corrected velocity gradient, exact for linear fields where the correction is.
+pub fn corrected_divergence<const D: usize>(
+    pairs: &Pairs<D>,
+    volume: f64,
+    correction: &[SMatrix<f64, D, D>],
+    u: &[Vect<D>],
+    out: &mut [f64],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, d)| {
+        let mut g = SMatrix::<f64, D, D>::zeros();
+        for a in pairs.range(i) {
+            g += (u[pairs.j[a] as usize] - u[i]) * pairs.grad[a].transpose();
+        }
+        // tr(G Lᵀ) with G = Σ (u_j − u_i) ⊗ ∇W: the divergence of Σ (u_j − u_i) ⊗ (L ∇W).
+        *d = volume * (g * correction[i].transpose()).trace();
+    });
+}
+
 /// Pressure gradient over density (∇p/ρ)_i (length/time²) in the chosen form, for uniform ρ0.
 pub fn pressure_gradient<const D: usize>(
     pairs: &Pairs<D>,

@@ -83,6 +83,11 @@ pub struct SolverSettings {
     pub pressure_gradient: GradientForm,
     /// Renormalise the Laplacian by its discrete second moment (removes the lattice bias).
     pub laplacian_correction: bool,
+    /// Kernel-gradient-corrected divergence, pressure gradient and (in shifting's Taylor step)
+    /// velocity gradient, L_i Σ_j V (f_j − f_i) ∇_i W_ij, in every scene: exact for linear
+    /// fields on any particle arrangement (a free surface's pressure gradient is also corrected
+    /// by `free_surface.corrected_gradient`).
+    pub kernel_correction: bool,
     /// η² / h² in the Laplacian denominators.
     pub eta2_over_h2: f64,
     /// Viscous time integration.
@@ -138,6 +143,7 @@ impl Default for SolverSettings {
             preconditioner_refresh: 10,
             pressure_gradient: GradientForm::Difference,
             laplacian_correction: true,
+            kernel_correction: true,
             eta2_over_h2: 0.01,
             viscous_integration: ViscousIntegration::Auto,
             viscous_operator: ViscousOperator::Auto,
