@@ -292,6 +292,17 @@ fn bad_relaxation_and_exact_theory_tolerances_are_refused() {
 }
 
 #[test]
+fn a_taylor_green_tolerance_must_be_positive() {
+    refused_by(
+        "taylor-green",
+        r#"{ "name": "t", "reynolds": 100, "particles": 16, "t_end": 0.1,
+             "checks": { "l1_pressure": -0.02 } }"#,
+        "checks.l1_pressure",
+        "must not be negative",
+    );
+}
+
+#[test]
 fn only_mode_two_is_supported() {
     refused_by(
         "oscillate",

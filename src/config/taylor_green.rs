@@ -11,12 +11,21 @@ use serde::{Deserialize, Serialize};
 pub struct TaylorGreenChecks {
     /// |max|u| / (U e^{bt}) − 1| allowed at the end.
     pub u_max_relative: f64,
+    /// L1 velocity error Σ|u − u_exact| / Σ|u_exact| allowed at the end (null: reported only).
+    pub l1_velocity: Option<f64>,
+    /// L1 pressure error Σ|p − p̄ − p_exact| / Σ|p_exact| allowed at the end (null: reported only).
+    pub l1_pressure: Option<f64>,
+    /// |rate / 2b − 1| allowed for the kinetic-energy rate over the run (null: reported only).
+    pub energy_rate_relative: Option<f64>,
 }
 
 impl Default for TaylorGreenChecks {
     fn default() -> Self {
         Self {
             u_max_relative: 0.02,
+            l1_velocity: None,
+            l1_pressure: None,
+            energy_rate_relative: None,
         }
     }
 }

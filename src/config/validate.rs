@@ -329,6 +329,15 @@ pub fn taylor_green(e: &TaylorGreenExperiment) -> Result<(), Refusal> {
     }
     solver(&e.solver)?;
     positive("checks.u_max_relative", e.checks.u_max_relative)?;
+    for (field, tol) in [
+        ("checks.l1_velocity", e.checks.l1_velocity),
+        ("checks.l1_pressure", e.checks.l1_pressure),
+        ("checks.energy_rate_relative", e.checks.energy_rate_relative),
+    ] {
+        if let Some(t) = tol {
+            positive(field, t)?;
+        }
+    }
     output(&e.output)?;
     threads(e.threads)?;
     let n = e.particles as f64;

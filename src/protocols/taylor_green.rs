@@ -149,19 +149,47 @@ pub fn run(exp: &TaylorGreenExperiment, ctx: &RunContext<'_>) -> TaylorGreenRun 
     }
 }
 
-/// The self-check: max|u| at the end against U e^{bt}.
+/// The self-checks against the exact vortex: max|u| at the end against U e^{bt}, and, where the
+/// file sets their tolerances, the L1 velocity and pressure errors at the end and the
+/// kinetic-energy rate over the run against 2b.
 pub fn checks(exp: &TaylorGreenExperiment, r: &TaylorGreenRun) -> Vec<Check> {
-    let c = Check::relative(
-        format!(
-            "Taylor-Green: max|u| against U exp(-8 pi^2 t/Re) at t = {}",
-            exp.t_end
-        ),
-        r.failure.is_none().then_some(r.u_max),
+    let ok = r.failure.is_none();
+    let t = exp.t_end;
+    let mut out = vec![Check::relative(
+        format!("Taylor-Green: max|u| against U exp(-8 pi^2 t/Re) at t = {t}"),
+        ok.then_some(r.u_max),
         r.u_exact,
         exp.checks.u_max_relative,
-    );
-    vec![match &r.failure {
-        Some(f) => c.with_note(format!("the run stopped: {f}")),
-        None => c,
-    }]
+    )];
+    // An L1 error is its own error against the exact field (reference 0).
+    let l1 = |name: &str, value: f64, tol: f64| {
+        Check::from_error(
+            format!("Taylor-Green: L1 {name} error against the exact field at t = {t}"),
+            ok.then_some(value),
+            Some(0.0),
+            ok.then_some(value),
+            tol,
+        )
+    };
+    if let Some(tol) = exp.checks.l1_velocity {
+        out.push(l1("velocity", r.l1_velocity, tol));
+    }
+    if let Some(tol) = exp.checks.l1_pressure {
+        out.push(l1("pressure", r.l1_pressure, tol));
+    }
+    if let Some(tol) = exp.checks.energy_rate_relative {
+        out.push(Check::relative(
+            "Taylor-Green: kinetic-energy rate against 2b = -16 pi^2/Re",
+            ok.then_some(r.energy_rate),
+            r.energy_rate_exact,
+            tol,
+        ));
+    }
+    match &r.failure {
+        Some(f) => out
+            .into_iter()
+            .map(|c| c.with_note(format!("the run stopped: {f}")))
+            .collect(),
+        None => out,
+    }
 }
