@@ -101,6 +101,10 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
     };
     // Shifting moves particles without a force, which would change U outside the mechanics.
     s.shifting.enabled = false;
+    // The raw difference-form projection gradient: the kernel-corrected one is not
+    // antisymmetric pair by pair, and its momentum error (|P| = 2.5e-3 M u_rms after 50 steps
+    // here, ARCHITECTURE.md) would hide the pair force's own conservation, which this tests.
+    s.kernel_correction = false;
     let law = Pif {
         strength: 1e-3,
         range: 2.0 * c.kernel.h * 0.999,
