@@ -1,0 +1,296 @@
+//! Refuse configs that parse but cannot be run, naming the field and the reason, before any
+//! simulation starts.
+
+use super::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
+use super::taylor_green::TaylorGreenExperiment;
+use super::{
+    memory, AmplitudeSpec, FluidConfig, KernelConfig, OmegaRange, OmegaSpec, SaosExperiment,
+};
+use crate::engine::settings::{
+    MomentCorrection, SolverSettings, ViscousIntegration, ViscousOperator,
+};
+
+mod droplet;
+mod saos;
+pub use droplet::droplet;
+pub use saos::saos;
+
+/// (dotted field path, reason).
+pub type Refusal = (String, String);
+
+pub(super) fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, Refusal> {
+    Err((field.into(), reason.into()))
+}
+
+pub(super) fn positive(field: &str, x: f64) -> Result<(), Refusal> {
+    if !x.is_finite() {
+        return refuse(field, format!("must be a finite number (got {x})"));
+    }
+    if x < 0.0 {
+        return refuse(field, format!("must not be negative (got {x})"));
+    }
+    if x == 0.0 {
+        return refuse(field, "must be positive (got 0)");
+    }
+    Ok(())
+}
+
+pub(super) fn in_range(field: &str, x: f64, lo: f64, hi: f64) -> Result<(), Refusal> {
+    if !(x.is_finite() && x > lo && x <= hi) {
+        return refuse(field, format!("must lie in ({lo}, {hi}] (got {x})"));
+    }
+    Ok(())
+}
+
+/// Validate the numerical settings of the `solver` block.
+pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
+    in_range("solver.ppe_tolerance", s.ppe_tolerance, 0.0, 0.1)?;
+    in_range("solver.viscous_tolerance", s.viscous_tolerance, 0.0, 0.1)?;
+    if s.ppe_max_iterations == 0 {
+        return refuse("solver.ppe_max_iterations", "must be at least 1");
+    }
+    if s.preconditioner_refresh == 0 {
+        return refuse(
+            "solver.preconditioner_refresh",
+            "must be at least 1 (1 rebuilds every step)",
+        );
+    }
+    if !(s.eta2_over_h2.is_finite() && (0.0..1.0).contains(&s.eta2_over_h2)) {
+        return refuse(
+            "solver.eta2_over_h2",
+            format!("must lie in [0, 1) (got {})", s.eta2_over_h2),
+        );
+    }
+    if s.viscous_operator == ViscousOperator::Central
+        && s.viscous_integration == ViscousIntegration::Implicit
+    {
+        return refuse(
+            "solver.viscous_operator",
+            "\"central\" is integrated explicitly only: set solver.viscous_integration to \"explicit\" or \"auto\"",
+        );
+    }
+    moment_correction(s, false)?;
+    in_range("solver.cfl", s.cfl, 0.0, 1.0)?;
+    in_range("solver.viscous_factor", s.viscous_factor, 0.0, 1.0)?;
+    in_range("solver.body_factor", s.body_factor, 0.0, 1.0)?;
+    in_range("solver.capillary_factor", s.capillary_factor, 0.0, 1.0)?;
+    if let Some(dt) = s.dt {
+        positive("solver.dt", dt)?;
+    }
+    if !(s.shifting.coefficient.is_finite() && s.shifting.coefficient >= 0.0) {
+        return refuse(
+            "solver.shifting.coefficient",
+            format!("must be ≥ 0 (got {})", s.shifting.coefficient),
+        );
+    }
+    in_range(
+        "solver.shifting.max_fraction_of_h",
+        s.shifting.max_fraction_of_h,
+        0.0,
+        1.0,
+    )?;
+    Ok(())
+}
+
+/// Refuse a name that is not a plain folder name.
+pub fn name(name: &str) -> Result<(), Refusal> {
+    if name.trim().is_empty() || name.contains(['/', '\\']) || name.contains("..") {
+        return refuse(
+            "name",
+            "must be a non-empty folder name without '/', '\\' or '..'",
+        );
+    }
+    Ok(())
+}
+
+pub(super) fn dimension(d: usize) -> Result<(), Refusal> {
+    if d != 2 && d != 3 {
+        return refuse("dimension", format!("must be 2 or 3 (got {d})"));
+    }
+    Ok(())
+}
+
+pub(super) fn kernel(k: &KernelConfig) -> Result<(), Refusal> {
+    if !(k.h_over_dx.is_finite() && (1.0..=3.0).contains(&k.h_over_dx)) {
+        return refuse(
+            "kernel.h_over_dx",
+            format!("must lie in [1, 3] (got {})", k.h_over_dx),
+        );
+    }
+    Ok(())
+}
+
+/// More worker threads than this is a typo, not a machine.
+const MAX_THREADS: usize = 1024;
+
+/// Validate a `threads` field (`field` names it).
+pub fn threads_field(field: &str, t: Option<usize>) -> Result<(), Refusal> {
+    match t {
+        Some(0) => refuse(field, "must be at least 1"),
+        Some(n) if n > MAX_THREADS => {
+            refuse(field, format!("must be at most {MAX_THREADS} (got {n})"))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn threads(t: Option<usize>) -> Result<(), Refusal> {
+    threads_field("threads", t)
+}
+
+/// How many runs of an experiment with `units` units go at once on `threads` (all cores by
+/// default).
+pub(super) fn concurrent(units: usize, threads: Option<usize>) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    units.min(threads.unwrap_or(cores)).max(1)
+}
+
+pub(super) fn non_negative(field: &str, x: f64) -> Result<(), Refusal> {
+    if !(x.is_finite() && x >= 0.0) {
+        return refuse(field, format!("must be a finite number ≥ 0 (got {x})"));
+    }
+    Ok(())
+}
+
+/// Validate a Taylor–Green experiment.
+pub fn taylor_green(e: &TaylorGreenExperiment) -> Result<(), Refusal> {
+    name(&e.name)?;
+    positive("reynolds", e.reynolds)?;
+    if e.particles < 8 {
+        return refuse(
+            "particles",
+            format!("must be at least 8 per side (got {})", e.particles),
+        );
+    }
+    positive("t_end", e.t_end)?;
+    kernel(&e.kernel)?;
+    let support = 2.0 * e.kernel.h_over_dx / e.particles as f64;
+    if support >= 0.5 {
+        return refuse(
+            "particles",
+            format!("gives a kernel support 2h = {support:.3} not below half the unit box; use more particles or a smaller kernel.h_over_dx"),
+        );
+    }
+    solver(&e.solver)?;
+    positive("checks.u_max_relative", e.checks.u_max_relative)?;
+    for (field, tol) in [
+        ("checks.l1_velocity", e.checks.l1_velocity),
+        ("checks.l1_pressure", e.checks.l1_pressure),
+        ("checks.energy_rate_relative", e.checks.energy_rate_relative),
+    ] {
+        if let Some(t) = tol {
+            positive(field, t)?;
+        }
+    }
+    output(&e.output)?;
+    threads(e.threads)?;
+    let n = e.particles as f64;
+    memory::check("particles", 2, n * n, e.kernel.h_over_dx, 1)
+}
+
+/// The free-surface block: the detection threshold is a fraction of the full Shepard sum.
+pub(super) fn free_surface(fs: &crate::engine::free_surface::FreeSurface) -> Result<(), Refusal> {
+    if !(fs.threshold.is_finite() && fs.threshold > 0.0 && fs.threshold < 1.0) {
+        return refuse(
+            "free_surface.threshold",
+            format!(
+                "must lie in (0, 1): it is a fraction of the full Shepard sum (got {})",
+                fs.threshold
+            ),
+        );
+    }
+    let band = fs.hysteresis;
+    if !(band.is_finite() && band >= 0.0 && fs.threshold + band <= 1.0) {
+        return refuse(
+            "free_surface.hysteresis",
+            format!(
+                "must lie in [0, 1 − threshold] = [0, {}]: the surface flag is released at \
+                 threshold + hysteresis, a fraction of the full Shepard sum (got {band})",
+                1.0 - fs.threshold
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// The polymer block: λ > 0, η_p ≥ 0, and a solver that integrates it (its implicit part
+/// joins the Crank–Nicolson viscous solve with the Laplacian operator).
+fn polymer(fluid: &FluidConfig, s: &SolverSettings) -> Result<(), Refusal> {
+    let Some(p) = fluid.polymer else {
+        return Ok(());
+    };
+    positive("fluid.polymer.relaxation_time", p.relaxation_time)?;
+    non_negative("fluid.polymer.viscosity", p.viscosity)?;
+    if s.viscous_integration == ViscousIntegration::Explicit {
+        return refuse(
+            "solver.viscous_integration",
+            "a polymer's stress is advanced with the implicit viscous solve (no elastic-wave time-step limit): use \"implicit\" or \"auto\"",
+        );
+    }
+    if s.viscous_operator == ViscousOperator::Central {
+        return refuse(
+            "solver.viscous_operator",
+            "a polymer joins the implicit Laplacian viscous solve: use \"laplacian\" or \"auto\"",
+        );
+    }
+    Ok(())
+}
+
+/// The moment correction is the Laplacian form's: refused where the viscous operator is (or,
+/// with a free surface, `auto` makes it) the central one.
+pub fn moment_correction(s: &SolverSettings, free_surface: bool) -> Result<(), Refusal> {
+    if s.moment_correction == MomentCorrection::Viscous
+        && s.resolved(free_surface).viscous_operator == ViscousOperator::Central
+    {
+        return refuse(
+            "solver.moment_correction",
+            "the moment correction is the Laplacian form's, and this scene's viscous operator is central: set solver.viscous_operator to \"laplacian\" or the correction to \"off\"",
+        );
+    }
+    Ok(())
+}
+
+/// The PIF block: S ≥ 0, φ > 0, 0 < x2 ≤ the kernel support and below half the box.
+pub(super) fn pif(p: &Option<super::PifConfig>, support: f64, box_min: f64) -> Result<(), Refusal> {
+    let Some(p) = p else {
+        return Ok(());
+    };
+    non_negative("fluid.pif.strength", p.strength)?;
+    if !(p.ratio.is_finite() && p.ratio > 0.0) {
+        return refuse(
+            "fluid.pif.ratio",
+            format!(
+                "must be positive: φ is the repulsive/attractive peak ratio (got {})",
+                p.ratio
+            ),
+        );
+    }
+    positive("fluid.pif.range", p.range)?;
+    if p.range > support {
+        return refuse(
+            "fluid.pif.range",
+            format!("x2 = {} reaches beyond the kernel support 2h = {support:.4e}: the pair list holds no partners that far", p.range),
+        );
+    }
+    if p.range >= 0.5 * box_min {
+        return refuse(
+            "fluid.pif.range",
+            format!(
+                "x2 = {} is not below half the box ({:.4e})",
+                p.range,
+                0.5 * box_min
+            ),
+        );
+    }
+    Ok(())
+}
+
+pub(super) fn output(o: &super::OutputConfig) -> Result<(), Refusal> {
+    if o.snapshot_every == Some(0) {
+        return refuse(
+            "output.snapshot_every",
+            "must be at least 1 (or leave it out)",
+        );
+    }
+    Ok(())
+}
