@@ -40,7 +40,7 @@ pub trait TimeStep<const D: usize> {
 }
 
 /// The adaptive step to an end time: the smallest limit (speeds at least `u_floor`), at most
-/// `cap`, the fixed `solver.dt` where one is set, the last step cut to land on `t_end`.
+/// `cap`, the fixed `solver.dt` where one is set, shortened so that equal steps land on `t_end`.
 #[derive(Clone, Copy, Debug)]
 pub struct Adaptive {
     /// End time (time).
@@ -60,8 +60,18 @@ impl<const D: usize> TimeStep<D> for Adaptive {
             .settings()
             .dt
             .unwrap_or_else(|| sim.limits(self.u_floor).min().min(self.cap));
-        Some(dt.min(self.t_end - sim.t()))
+        Some(equal_steps_to_end(dt, self.t_end - sim.t()))
     }
+}
+
+/// The step ≤ `dt` that reaches `remaining` in a whole number of equal steps (time). A last
+/// step cut short instead leaves a sliver whose pressure, the projection's (ρ/Δt)∇⁻²∇·u*, is
+/// set by the sliver's Δt, not by the flow: measured on Taylor–Green at 64², L1 pressure 403%
+/// with t_end 0.44 (a last step of 0.3% of Δt), 1.0% with t_end 0.45. A `remaining` that is a
+/// whole number of `dt` to round-off keeps `dt`.
+pub fn equal_steps_to_end(dt: f64, remaining: f64) -> f64 {
+    let steps = (remaining / dt * (1.0 - 1e-9)).ceil().max(1.0);
+    remaining / steps
 }
 
 /// `steps` steps of a fixed size (a benchmark).
@@ -191,4 +201,23 @@ pub fn drive<const D: usize>(
         }
     }
     Ok(Ended::Finished)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::equal_steps_to_end;
+
+    #[test]
+    fn the_steps_to_the_end_are_equal_and_never_longer_than_asked() {
+        // 0.25 in steps of at most 0.1: three of 0.08333…, not 0.1, 0.1, 0.05.
+        assert!((equal_steps_to_end(0.1, 0.25) - 0.25 / 3.0).abs() < 1e-15);
+        // A whole number of steps, to round-off (0.3/0.1 = 2.9999999999999996), keeps Δt.
+        assert!((equal_steps_to_end(0.1, 0.3) - 0.1).abs() < 1e-15);
+        assert!((equal_steps_to_end(5e-4, 0.2) - 5e-4).abs() < 1e-18);
+        // Less than a step left: that remainder in one step.
+        assert_eq!(equal_steps_to_end(0.1, 0.04), 0.04);
+        // A sliver past a whole number: one more step for all, none of them a sliver.
+        let dt = equal_steps_to_end(1e-3, 0.4401);
+        assert!(dt <= 1e-3 && dt > 0.99e-3, "{dt}");
+    }
 }
