@@ -158,6 +158,18 @@ fn a_taylor_green_tolerance_must_be_positive() {
     );
 }
 
+/// Where a step builds its operators is one of two names; another is refused by its path.
+#[test]
+fn an_unknown_projection_position_is_refused() {
+    refused_by(
+        "taylor-green",
+        r#"{ "name": "t", "reynolds": 100, "particles": 16, "t_end": 0.1,
+             "solver": { "projection_positions": "midpoint" } }"#,
+        "solver.projection_positions",
+        "unknown variant",
+    );
+}
+
 /// The central viscous operator has no implicit form: asking for both is refused by name.
 #[test]
 fn central_viscosity_with_implicit_integration_is_refused() {

@@ -1,7 +1,9 @@
 //! Taylor–Green vortex: kinetic-energy decay rate against the exact 2b = −16π²ν (1×1 periodic box).
 
 use rheo::config::KernelConfig;
-use rheo::engine::settings::SolverSettings;
+use rheo::engine::driver::equal_steps_to_end;
+use rheo::engine::settings::{ProjectionPositions, SolverSettings};
+use rheo::protocols::taylor_green::l1_errors;
 use rheo::scenes::taylor_green;
 use rheo_analysis::fit::exponential_rate;
 
@@ -80,4 +82,39 @@ fn kernel_correction_brings_the_peak_speed_to_the_exact_decay() {
             "raw {raw} against corrected {cor}"
         );
     }
+}
+
+/// L1 velocity error against the exact vortex (the analytic field at each particle) at t = 0.2
+/// (Re 100, 64², h = 1.5 L0, the CFL step), the step's operators built at `positions`.
+fn l1_velocity(positions: ProjectionPositions) -> f64 {
+    let settings = SolverSettings {
+        projection_positions: positions,
+        ..SolverSettings::default()
+    };
+    let mut sim = taylor_green::simulation(64, 100.0, 1.5, settings);
+    let t_end = 0.2;
+    while sim.t() < t_end * (1.0 - 1e-12) {
+        let dt = equal_steps_to_end(sim.limits(1.0).min(), t_end - sim.t());
+        sim.step(dt).expect("Taylor–Green run stays stable");
+    }
+    l1_errors(&sim, 0.01).0
+}
+
+/// Built at x^n, u^{n+1} is divergence-free where the particles were, a step of travel from
+/// where they end; built at x^n + Δt u^n, it is O(Δt²) from there. Measured: 0.335% and 0.168%;
+/// the bounds leave 20% for round-off of the disorder and fail if the gain falls below 1.7×.
+#[test]
+fn advecting_before_the_projection_halves_the_l1_velocity_error() {
+    let start = l1_velocity(ProjectionPositions::Start);
+    let advected = l1_velocity(ProjectionPositions::Advected);
+    println!(
+        "L1 u at t = 0.2, 64²: start {:.3}%, advected {:.3}%",
+        100.0 * start,
+        100.0 * advected
+    );
+    assert!(advected < 0.002, "advected {:.3}%", 100.0 * advected);
+    assert!(
+        advected * 1.7 < start,
+        "start {start} against advected {advected}"
+    );
 }

@@ -11,7 +11,7 @@ use super::neighbours::{build_pairs, Pairs};
 use super::operators;
 use super::polymer::PolymerState;
 use super::ppe;
-use super::settings::{MomentCorrection, SolverSettings, ViscousOperator};
+use super::settings::{MomentCorrection, ProjectionPositions, SolverSettings, ViscousOperator};
 use super::sparse::{Pattern, SymOp};
 use super::timestep::TimestepLimits;
 use nalgebra::SMatrix;
@@ -302,6 +302,14 @@ impl<const D: usize> Simulation<D> {
     pub fn step(&mut self, dt: f64) -> Result<StepReport, Breakdown> {
         let n = self.len();
         let clock = Instant::now();
+        let advected = self.settings.projection_positions == ProjectionPositions::Advected;
+        if advected {
+            let domain = self.domain;
+            self.pos
+                .par_iter_mut()
+                .zip(&self.vel)
+                .for_each(|(r, u)| *r = domain.wrap(&(*r + u * dt)));
+        }
         self.update_pairs();
         self.update_surface();
         let t_nb = clock.elapsed().as_secs_f64();
@@ -457,8 +465,10 @@ impl<const D: usize> Simulation<D> {
             .zip(&w.ustar)
             .zip(&w.shift)
             .map(|(((r, u0), u1), s)| {
+                // The step's displacement from x^n; advected particles have moved Δt u^n of it.
                 let d = (u0 + u1) * (0.5 * dt) + s;
-                *r = domain.wrap(&(*r + d));
+                let left = if advected { d - u0 * dt } else { d };
+                *r = domain.wrap(&(*r + left));
                 d.norm()
             })
             .reduce(|| 0.0, f64::max);

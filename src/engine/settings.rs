@@ -55,6 +55,18 @@ pub enum MomentCorrection {
     Viscous,
 }
 
+/// Where a step builds its operators (pairs, PPE, viscous matrix, shifting).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProjectionPositions {
+    /// At x^n: u^{n+1} is divergence-free where the particles were, and the move to
+    /// x^{n+1} = x^n + Δt(u^n + u^{n+1})/2 (one step of travel, O(Δt u)) leaves it divergent there.
+    Start,
+    /// At x* = x^n + Δt u^n (advected first, as Lind et al. 2012 do): the particles then end at
+    /// x* + Δt(u^{n+1} − u^n)/2, O(Δt² a) from where u^{n+1} is divergence-free.
+    Advected,
+}
+
 /// Fickian particle shifting (Lind et al. 2012).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -102,6 +114,8 @@ pub struct SolverSettings {
     pub kernel_correction: bool,
     /// The viscous Laplacian's deferred moment correction (the Laplacian form only).
     pub moment_correction: MomentCorrection,
+    /// Where each step builds its operators: `start` (x^n) or `advected` (x^n + Δt u^n).
+    pub projection_positions: ProjectionPositions,
     /// η² / h² in the Laplacian denominators.
     pub eta2_over_h2: f64,
     /// Viscous time integration.
@@ -159,6 +173,7 @@ impl Default for SolverSettings {
             laplacian_correction: true,
             kernel_correction: true,
             moment_correction: MomentCorrection::Off,
+            projection_positions: ProjectionPositions::Start,
             eta2_over_h2: 0.01,
             viscous_integration: ViscousIntegration::Auto,
             viscous_operator: ViscousOperator::Auto,
