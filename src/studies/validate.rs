@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 28] = [
+pub const BUNDLED: [(&str, &str); 29] = [
     ("sweep", "experiments/saos.json"),
     // The bundled sweep with the consistent viscous Laplacian (issue 16's G″ target).
     ("sweep", "experiments/saos_moment_corrected.json"),
@@ -23,9 +23,11 @@ pub const BUNDLED: [(&str, &str); 28] = [
     // Does PISMF add its σ to the PIF's? The film with both and each alone.
     ("film", "experiments/film_pif_pismf.json"),
     ("taylor-green", "experiments/taylor_green.json"),
+    // The same vortex with each step's operators built at x^n + Δt u^n (issue 16, item 3).
+    ("taylor-green", "experiments/taylor_green_advected.json"),
     ("converge", "experiments/convergence.json"),
-    // Issue 16's ladder: N = 32…128, both lattice parities, h = 1.3 and 1.5 L0 (≈ 5 min), and
-    // the time-step ladder at 100² (≈ 3 min).
+    // Issue 16's ladder: N = 32…128, both lattice parities, h = 1.3 and 1.5 L0, the operators
+    // at x^n and at x^n + Δt u^n (≈ 7 min), and the time-step ladder at 100² (≈ 6 min).
     ("converge", "experiments/convergence_taylor_green.json"),
     ("converge", "experiments/convergence_taylor_green_dt.json"),
     ("converge", "experiments/convergence_oldroyd_b.json"),
