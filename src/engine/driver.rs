@@ -66,9 +66,10 @@ impl<const D: usize> TimeStep<D> for Adaptive {
 
 /// The step ≤ `dt` that reaches `remaining` in a whole number of equal steps (time). A last
 /// step cut short instead leaves a sliver whose pressure, the projection's (ρ/Δt)∇⁻²∇·u*, is
-/// set by the sliver's Δt, not by the flow: measured on Taylor–Green at 64², L1 pressure 403%
-/// with t_end 0.44 (a last step of 0.3% of Δt), 1.0% with t_end 0.45. A `remaining` that is a
-/// whole number of `dt` to round-off keeps `dt`.
+/// set by the ratio of the previous step to it, not by the flow: measured on Taylor–Green at
+/// 64², L1 pressure 403% with t_end 0.44 (a last step of 0.2 Δt), 19.7% with 0.4405 (0.84 Δt),
+/// 1.0% with 0.45 (whole steps). A `remaining` that is a whole number of `dt` to round-off
+/// keeps `dt`.
 pub fn equal_steps_to_end(dt: f64, remaining: f64) -> f64 {
     let steps = (remaining / dt * (1.0 - 1e-9)).ceil().max(1.0);
     remaining / steps
