@@ -295,7 +295,7 @@ impl<const D: usize> Simulation<D> {
             &self.pos,
             &mut self.work.pairs,
         );
-        self.work.pattern = Pattern::from_pairs(&self.work.pairs);
+        self.work.pattern.rebuild(&self.work.pairs);
     }
 
     /// Advance by `dt` (time).

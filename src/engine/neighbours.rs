@@ -49,9 +49,12 @@ impl<const D: usize> Pairs<D> {
 
 /// Occupied cells, sorted by key, with the particles of each and, per occupied cell, the 3^D
 /// neighbour cells as (member range, periodic image shift), so that no pair needs a rounding.
+/// The members' positions are copied in cell order: a candidate scan then reads contiguous
+/// memory instead of gathering from wherever the flow has taken each particle.
 struct CellList<const D: usize> {
     cell_of: Vec<u32>,
     order: Vec<u32>,
+    sorted: Vec<Vect<D>>,
     stencils: Vec<Vec<(u32, u32, Vect<D>)>>,
 }
 
@@ -95,6 +98,7 @@ impl<const D: usize> CellList<D> {
         }
         starts.push(keyed.len() as u32);
         let order: Vec<u32> = keyed.iter().map(|&(_, i)| i).collect();
+        let sorted: Vec<Vect<D>> = order.par_iter().map(|&i| pos[i as usize]).collect();
         // One representative particle per occupied cell gives that cell's coordinates.
         let stencils = (0..keys.len())
             .into_par_iter()
@@ -127,6 +131,7 @@ impl<const D: usize> CellList<D> {
         Self {
             cell_of,
             order,
+            sorted,
             stencils,
         }
     }
@@ -136,9 +141,10 @@ impl<const D: usize> CellList<D> {
     fn for_candidates(&self, pos: &[Vect<D>], i: usize, mut f: impl FnMut(u32, Vect<D>)) {
         let ri = pos[i];
         for &(a, b, shift) in &self.stencils[self.cell_of[i] as usize] {
-            for &j in &self.order[a as usize..b as usize] {
+            let (a, b) = (a as usize, b as usize);
+            for (&j, rj) in self.order[a..b].iter().zip(&self.sorted[a..b]) {
                 if j as usize != i {
-                    f(j, ri - pos[j as usize] - shift);
+                    f(j, ri - rj - shift);
                 }
             }
         }
@@ -146,7 +152,10 @@ impl<const D: usize> CellList<D> {
 }
 
 /// Split `data` into consecutive mutable slices at `offsets` (offsets[0] = 0, last = len).
-fn split_at_offsets<'a, T>(mut data: &'a mut [T], offsets: &[usize]) -> Vec<&'a mut [T]> {
+pub(super) fn split_at_offsets<'a, T>(
+    mut data: &'a mut [T],
+    offsets: &[usize],
+) -> Vec<&'a mut [T]> {
     let mut out = Vec::with_capacity(offsets.len().saturating_sub(1));
     for w in offsets.windows(2) {
         let (head, tail) = data.split_at_mut(w[1] - w[0]);

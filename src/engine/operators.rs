@@ -2,7 +2,7 @@
 //! All assume equal particle volumes V = m/ρ0, as the lattice scenes have.
 
 use super::domain::Vect;
-use super::neighbours::Pairs;
+use super::neighbours::{split_at_offsets, Pairs};
 use super::settings::GradientForm;
 use super::sparse::Pattern;
 use nalgebra::SMatrix;
@@ -66,13 +66,7 @@ pub fn neg_laplacian_values<const D: usize>(
 ) {
     val.resize(pattern.row_idx.len(), 0.0);
     // Each column i is written only from particle i's own pairs: split by columns.
-    let mut cols: Vec<&mut [f64]> = Vec::with_capacity(pattern.n());
-    let mut rest: &mut [f64] = val.as_mut_slice();
-    for w in pattern.col_ptr.windows(2) {
-        let (head, tail) = rest.split_at_mut(w[1] - w[0]);
-        cols.push(head);
-        rest = tail;
-    }
+    let cols = split_at_offsets(val, &pattern.col_ptr);
     cols.into_par_iter().enumerate().for_each(|(i, col)| {
         let base = pattern.col_ptr[i];
         let mut diag = 0.0;
