@@ -117,6 +117,26 @@ impl SymOp<'_> {
             }
         });
     }
+
+    /// y0 = A x0 and y1 = A x1 (a 2D velocity) in one pass over the matrix, each sum in entry
+    /// order as in `mul`.
+    pub fn mul_two(&self, x0: &[f64], x1: &[f64], y0: &mut [f64], y1: &mut [f64]) {
+        const CHUNK: usize = 256;
+        y0.par_chunks_mut(CHUNK)
+            .zip(y1.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (yc0, yc1))| {
+                for (k, (y0, y1)) in yc0.iter_mut().zip(yc1).enumerate() {
+                    let (v, cols) = self.row(c * CHUNK + k);
+                    let (mut s0, mut s1) = (0.0, 0.0);
+                    for (&a, &j) in v.iter().zip(cols) {
+                        s0 += a * x0[j as usize];
+                        s1 += a * x1[j as usize];
+                    }
+                    (*y0, *y1) = (s0, s1);
+                }
+            });
+    }
 }
 
 /// (Σ_k a_k x[c_k], Σ_k b_k x[d_k]) for rows a and b, each summed in entry order.
@@ -158,6 +178,25 @@ impl LinOp<f64> for SymOp<'_> {
         _par: Par,
         _stack: &mut MemStack,
     ) {
+        if rhs.ncols() == 2 {
+            let col = |c| {
+                rhs.col(c)
+                    .try_as_col_major()
+                    .expect("contiguous column")
+                    .as_slice()
+            };
+            let (y0, y1) = out.split_at_col_mut(1);
+            let y0 = y0
+                .col_mut(0)
+                .try_as_col_major_mut()
+                .expect("contiguous column");
+            let y1 = y1
+                .col_mut(0)
+                .try_as_col_major_mut()
+                .expect("contiguous column");
+            self.mul_two(col(0), col(1), y0.as_slice_mut(), y1.as_slice_mut());
+            return;
+        }
         for c in 0..rhs.ncols() {
             let x = rhs
                 .col(c)
@@ -255,5 +294,15 @@ mod tests {
                 .fold(0.0, |s, (&a, &xj)| s + a * xj);
             assert_eq!(yi, want, "row {i}");
         }
+        // Two columns in one pass give each column's single mat-vec exactly.
+        let x1 = [0.5, 4.0, -1.25, 2.0, 7.0];
+        let op = SymOp {
+            pattern: &p,
+            val: &val,
+        };
+        let (mut z0, mut z1, mut y1) = ([0.0; 5], [0.0; 5], [0.0; 5]);
+        op.mul(&x1, &mut y1);
+        op.mul_two(&x, &x1, &mut z0, &mut z1);
+        assert_eq!((z0, z1), (y, y1));
     }
 }
