@@ -126,6 +126,24 @@ fn droplet_unknown_fields_and_models_are_refused() {
         "surface_tension",
         "unknown variant",
     );
+    refused_by(
+        "droplet",
+        &DROP.replace("\"box\": 1.0", "\"box\": 1.0, \"packing\": \"honeycomb\""),
+        "droplet.packing",
+        "unknown variant",
+    );
+}
+
+#[test]
+fn a_hexagonal_packing_in_3d_is_refused() {
+    refused_by(
+        "oscillate",
+        &DROP
+            .replace("\"dimension\": 2", "\"dimension\": 3")
+            .replace("\"box\": 1.0", "\"box\": 1.0, \"packing\": \"hexagonal\""),
+        "droplet.packing",
+        "2D lattice",
+    );
 }
 
 /// The hard case: high σ, nearly inviscid (σ = 50, μ = 1e-4). Both radii break down, each stops

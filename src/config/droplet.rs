@@ -55,14 +55,30 @@ impl SurfaceTensionConfig {
     }
 }
 
+/// The lattice a drop is cut from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Packing {
+    /// The square (cubic) lattice of spacing L0.
+    #[default]
+    Square,
+    /// The triangular (hexagonal) lattice with one particle per area L0², 2D only: its second
+    /// and fourth lattice moments are isotropic, so an operator's square-lattice anisotropy
+    /// (the central viscous form's shear gain) drops out.
+    Hexagonal,
+}
+
 /// The drop and its box.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DropConfig {
     /// Radius R of the circular (spherical) drop (length).
     pub radius: f64,
-    /// Lattice spacing L0 (length).
+    /// Lattice spacing L0 (length): the particle volume is L0^d in either packing.
     pub spacing: f64,
+    /// The lattice the drop is cut from: `square` (default) or `hexagonal` (2D).
+    #[serde(default)]
+    pub packing: Packing,
     /// Edge length of the cubic periodic box (length).
     #[serde(rename = "box")]
     pub box_length: f64,

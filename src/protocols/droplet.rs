@@ -83,7 +83,7 @@ pub fn build<const D: usize>(
     } else {
         0.0
     };
-    let pos = lattice_drop(centre, semi_axes, angle, l0);
+    let pos = lattice_drop(centre, semi_axes, angle, l0, exp.droplet.packing);
     let mut b = SimulationBuilder::new(
         domain,
         pos.clone(),

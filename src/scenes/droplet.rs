@@ -1,36 +1,72 @@
-//! A drop cut from the square (cubic) lattice, centred in a periodic box.
+//! A drop cut from the square (cubic) or the 2D hexagonal lattice, centred in a periodic box.
 
+use crate::config::droplet::Packing;
 use crate::engine::domain::Vect;
 
-/// Lattice points c + (k + ½) L0 inside the ellipsoid Σ ((x'_k)/a_k)² < 1, where x' is the
-/// offset from c turned by −`angle` (radians) in the x–y plane and `semi_axes` are the a_k
-/// (length); the lattice is symmetric about c, so a circular drop has no mode-2 content of its
-/// own.
+/// Lattice points inside the ellipsoid Σ ((x'_k)/a_k)² < 1 around c, where x' is the offset
+/// from c turned by −`angle` (radians) in the x–y plane and `semi_axes` are the a_k (length).
+/// The square lattice has its sites at c + (k + ½) L0; the hexagonal one (2D only) has a site
+/// at c, spacing a = L0 (2/√3)^½ along x and rows (√3/2) a apart, so that each particle has the
+/// area L0² there too. Both are symmetric about c (mirror and fourfold, or sixfold), so a
+/// circular drop has no mode-2 content of its own.
 pub fn lattice_drop<const D: usize>(
     centre: Vect<D>,
     semi_axes: Vect<D>,
     angle: f64,
     l0: f64,
+    packing: Packing,
 ) -> Vec<Vect<D>> {
     let (sin, cos) = angle.sin_cos();
+    let inside = |r: &Vect<D>| {
+        let mut turned = *r;
+        turned[0] = cos * r[0] + sin * r[1];
+        turned[1] = -sin * r[0] + cos * r[1];
+        let q: f64 = (0..D).map(|k| (turned[k] / semi_axes[k]).powi(2)).sum();
+        q < 1.0
+    };
     let reach = semi_axes.max();
-    let k = (reach / l0).ceil() as i64 + 1;
-    let side = (2 * k) as usize;
-    let total = side.pow(D as u32);
-    (0..total)
-        .filter_map(|mut idx| {
-            let mut r = Vect::<D>::zeros();
-            for c in 0..D {
-                let kc = (idx % side) as i64 - k;
-                idx /= side;
-                r[c] = (kc as f64 + 0.5) * l0;
-            }
-            let mut turned = r;
-            turned[0] = cos * r[0] + sin * r[1];
-            turned[1] = -sin * r[0] + cos * r[1];
-            let q: f64 = (0..D).map(|k| (turned[k] / semi_axes[k]).powi(2)).sum();
-            (q < 1.0).then_some(centre + r)
-        })
+    let sites: Vec<Vect<D>> = match packing {
+        Packing::Square => {
+            let k = (reach / l0).ceil() as i64 + 1;
+            let side = (2 * k) as usize;
+            (0..side.pow(D as u32))
+                .map(|mut idx| {
+                    let mut r = Vect::<D>::zeros();
+                    for c in 0..D {
+                        let kc = (idx % side) as i64 - k;
+                        idx /= side;
+                        r[c] = (kc as f64 + 0.5) * l0;
+                    }
+                    r
+                })
+                .collect()
+        }
+        Packing::Hexagonal => {
+            assert_eq!(D, 2, "the hexagonal packing is a 2D lattice");
+            let a = l0 * (2.0 / 3f64.sqrt()).sqrt();
+            let row = 0.5 * 3f64.sqrt() * a;
+            let (kx, ky) = (
+                (reach / a).ceil() as i64 + 1,
+                (reach / row).ceil() as i64 + 1,
+            );
+            (-ky..=ky)
+                .flat_map(|j| {
+                    // Odd rows sit half a spacing along x: the triangular lattice.
+                    let shift = 0.5 * (j.rem_euclid(2)) as f64;
+                    (-kx..=kx).map(move |i| {
+                        let mut r = Vect::<D>::zeros();
+                        r[0] = (i as f64 + shift) * a;
+                        r[1] = j as f64 * row;
+                        r
+                    })
+                })
+                .collect()
+        }
+    };
+    sites
+        .into_iter()
+        .filter(inside)
+        .map(|r| centre + r)
         .collect()
 }
 
@@ -80,23 +116,80 @@ mod tests {
     #[test]
     fn disc_area_matches_the_circle() {
         let l0 = 0.01;
-        let pts = lattice_drop(Vect::<2>::new(0.5, 0.5), Vect::<2>::repeat(0.2), 0.0, l0);
-        let r = equivalent_radius(2, pts.len(), l0 * l0);
-        assert!((r / 0.2 - 1.0).abs() < 0.01, "{r}");
+        for packing in [Packing::Square, Packing::Hexagonal] {
+            let pts = lattice_drop(
+                Vect::<2>::new(0.5, 0.5),
+                Vect::<2>::repeat(0.2),
+                0.0,
+                l0,
+                packing,
+            );
+            let r = equivalent_radius(2, pts.len(), l0 * l0);
+            assert!((r / 0.2 - 1.0).abs() < 0.01, "{packing:?}: {r}");
+        }
+    }
+
+    /// The hexagonal disc is sixfold symmetric about its centre, so its second moments are
+    /// isotropic and its fourth ones too (Σx⁴ = Σy⁴ = 3Σx²y², as for a continuum disc), while the
+    /// square lattice's are not (its Σx⁴ − 3Σx²y² is a few per cent of Σx⁴): the property that
+    /// removes the central viscous operator's orientation dependence. Each site has six nearest
+    /// neighbours at (2/√3)^½ L0.
+    #[test]
+    fn hexagonal_disc_has_isotropic_moments() {
+        let (l0, c) = (0.01, Vect::<2>::new(0.5, 0.5));
+        let moments = |packing| {
+            let pts = lattice_drop(c, Vect::<2>::repeat(0.05), 0.0, l0, packing);
+            pts.iter().fold([0.0; 5], |m, r| {
+                let d = r - c;
+                let (x2, y2) = (d[0] * d[0], d[1] * d[1]);
+                [
+                    m[0] + x2,
+                    m[1] + y2,
+                    m[2] + x2 * x2,
+                    m[3] + y2 * y2,
+                    m[4] + x2 * y2,
+                ]
+            })
+        };
+        let m = moments(Packing::Hexagonal);
+        assert!((m[0] / m[1] - 1.0).abs() < 1e-12, "{m:?}");
+        assert!((m[2] / m[3] - 1.0).abs() < 1e-12, "{m:?}");
+        assert!((m[2] / (3.0 * m[4]) - 1.0).abs() < 1e-12, "{m:?}");
+        let s = moments(Packing::Square);
+        assert!((s[2] / (3.0 * s[4]) - 1.0).abs() > 0.01, "{s:?}");
+        let pts = lattice_drop(c, Vect::<2>::repeat(0.02), 0.0, l0, Packing::Hexagonal);
+        let nearest = pts
+            .iter()
+            .filter(|r| (*r - c).norm() > 1e-12)
+            .map(|r| (r - c).norm())
+            .fold(f64::INFINITY, f64::min);
+        let ring = pts
+            .iter()
+            .filter(|r| ((*r - c).norm() / nearest - 1.0).abs() < 1e-9)
+            .count();
+        assert_eq!(ring, 6);
+        assert!((nearest / (l0 * (2.0 / 3f64.sqrt()).sqrt()) - 1.0).abs() < 1e-12);
     }
 
     /// A turned ellipse's second moments are the continuum ellipse's, (a² − b²)/(a² + b²) along
-    /// its long axis and none across, at 0° and at 45° to the lattice (R/L0 = 24, ε = 0.05).
-    /// Along: within 10%, because the lattice's staircase edge moves the small difference
-    /// I_xx − I_yy (measured: −6.4% at 0°, −3.1% at 45°); across: zero by symmetry, to rounding.
+    /// its long axis and none across, at 0° and at 45° to the square lattice and at 0° and 30°
+    /// to the hexagonal one (its mirror lines; R/L0 = 24, ε = 0.05). Along: within 10%, because
+    /// the lattice's staircase edge moves the small difference I_xx − I_yy (measured: −6.4% at 0°,
+    /// −3.1% at 45°); across: zero by symmetry, to rounding (a hexagonal ellipse at 45°, off its
+    /// mirror lines, has 1.5% of the along moment across).
     #[test]
     fn turned_ellipse_has_the_moments_of_the_continuum_one() {
         let (l0, radius, eps) = (0.2 / 24.0, 0.2, 0.05);
         let ax = mode2_semi_axes::<2>(radius, eps);
         let expect = (ax[0].powi(2) - ax[1].powi(2)) / (ax[0].powi(2) + ax[1].powi(2));
-        for degrees in [0.0f64, 45.0] {
+        for (degrees, packing) in [
+            (0.0f64, Packing::Square),
+            (45.0, Packing::Square),
+            (0.0, Packing::Hexagonal),
+            (30.0, Packing::Hexagonal),
+        ] {
             let c = Vect::<2>::new(0.5, 0.5);
-            let pts = lattice_drop(c, ax, degrees.to_radians(), l0);
+            let pts = lattice_drop(c, ax, degrees.to_radians(), l0, packing);
             let (xx, yy, xy) = pts.iter().fold((0.0, 0.0, 0.0), |(a, b, e), r| {
                 let d = r - c;
                 (a + d[0] * d[0], b + d[1] * d[1], e + d[0] * d[1])
@@ -104,7 +197,7 @@ mod tests {
             let (s, co) = (2.0 * degrees.to_radians()).sin_cos();
             let along = ((xx - yy) * co + 2.0 * xy * s) / (xx + yy);
             let across = (-(xx - yy) * s + 2.0 * xy * co) / (xx + yy);
-            println!("{degrees}°: along {along}, across {across}, continuum {expect}");
+            println!("{packing:?} {degrees}°: along {along}, across {across}, continuum {expect}");
             assert!(
                 (along / expect - 1.0).abs() < 0.1,
                 "{degrees}°: {along} vs {expect}"

@@ -29,6 +29,12 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     let dr = &e.droplet;
     positive("droplet.spacing", dr.spacing)?;
     positive("droplet.box", dr.box_length)?;
+    if dr.packing == Packing::Hexagonal && e.dimension != 2 {
+        return refuse(
+            "droplet.packing",
+            "hexagonal is a 2D lattice; a 3D drop is cut from the cubic lattice (\"square\")",
+        );
+    }
     let support = 2.0 * e.kernel.h_over_dx * dr.spacing;
     pif(&e.fluid.pif, support, dr.box_length)?;
     // The drop's widest extent: an ellipse reaches R(1 + ε) along x.

@@ -1,7 +1,7 @@
 //! Refuse configs that parse but cannot be run, naming the field and the reason, before any
 //! simulation starts.
 
-use super::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
+use super::droplet::{DropletExperiment, Packing, Perturbation, SurfaceTensionConfig};
 use super::taylor_green::TaylorGreenExperiment;
 use super::{
     memory, AmplitudeSpec, FluidConfig, KernelConfig, OmegaRange, OmegaSpec, SaosExperiment,
