@@ -132,6 +132,15 @@ fn droplet_unknown_fields_and_models_are_refused() {
         "droplet.packing",
         "unknown variant",
     );
+    refused_by(
+        "oscillate",
+        &DROP.replace(
+            "\"amplitude\": 0.05",
+            "\"amplitude\": 0.05, \"start\": \"carved\"",
+        ),
+        "oscillation.perturbation",
+        "unknown variant",
+    );
 }
 
 #[test]

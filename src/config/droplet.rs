@@ -142,7 +142,24 @@ pub enum Perturbation {
         /// Angle of the long axis from x, in the x–y plane (degrees).
         #[serde(default)]
         angle: f64,
+        /// How the ellipse is made from the lattice: `cut` or `stretched`.
+        #[serde(default)]
+        start: EllipseStart,
     },
+}
+
+/// How a released ellipse is made from the lattice.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EllipseStart {
+    /// The lattice sites inside the ellipse: its staircase edge differs with the angle (on the
+    /// hexagonal lattice, 0° and 30° gave decay rates 15% apart).
+    #[default]
+    Cut,
+    /// The circular drop's sites mapped affinely onto the ellipse (area kept): the same particles
+    /// at every angle, so the start carries no lattice content of its own (0° and 30° on the
+    /// hexagonal lattice agree to 0.05%).
+    Stretched,
 }
 
 /// The oscillating-drop protocol.
@@ -166,6 +183,7 @@ impl Default for OscillationConfig {
             perturbation: Perturbation::Ellipse {
                 amplitude: 0.05,
                 angle: 0.0,
+                start: EllipseStart::Cut,
             },
             periods: Some(3.0),
             duration: None,

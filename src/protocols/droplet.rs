@@ -1,13 +1,13 @@
 //! What the static and oscillating droplet protocols share: building the drop, its force
 //! models, its speed scale, and the particle views the plots show.
 
-use crate::config::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
+use crate::config::droplet::{DropletExperiment, EllipseStart, Perturbation, SurfaceTensionConfig};
 use crate::engine::domain::{PeriodicBox, Vect};
 use crate::engine::force::ForceModel;
 use crate::engine::isph::{Simulation, SimulationBuilder};
 use crate::engine::kernel::WendlandC4;
 use crate::physics::surface::{Csf, Pismf, PismfEnergy};
-use crate::scenes::droplet::{adami_velocity, lattice_drop, mode2_semi_axes};
+use crate::scenes::droplet::{adami_velocity, lattice_drop, mode2_semi_axes, stretched_drop};
 use std::f64::consts::PI;
 
 /// The force models of the experiment: the surface-tension model (none, CSF or PISMF) and the
@@ -83,7 +83,17 @@ pub fn build<const D: usize>(
     } else {
         0.0
     };
-    let pos = lattice_drop(centre, semi_axes, angle, l0, exp.droplet.packing);
+    let packing = exp.droplet.packing;
+    let pos = match (perturbed, exp.oscillation.perturbation) {
+        (
+            true,
+            Perturbation::Ellipse {
+                start: EllipseStart::Stretched,
+                ..
+            },
+        ) => stretched_drop(centre, radius, semi_axes, angle, l0, packing),
+        _ => lattice_drop(centre, semi_axes, angle, l0, packing),
+    };
     let mut b = SimulationBuilder::new(
         domain,
         pos.clone(),

@@ -6,7 +6,7 @@
 use super::film::{self, FilmRun};
 use super::oscillating_droplet::deformation;
 use super::{droplet, RunContext};
-use crate::config::droplet::{DropletExperiment, Perturbation, SurfaceTensionConfig};
+use crate::config::droplet::{DropletExperiment, EllipseStart, Perturbation, SurfaceTensionConfig};
 use crate::config::film::FilmExperiment;
 use crate::engine::driver::{Adaptive, Flow};
 use crate::engine::free_surface;
@@ -106,6 +106,7 @@ pub fn run<const D: usize>(
             shaped.oscillation.perturbation = Perturbation::Ellipse {
                 amplitude,
                 angle: 0.0,
+                start: EllipseStart::Cut,
             };
             droplet::build::<D>(&shaped, radius, true)
         }

@@ -70,6 +70,37 @@ pub fn lattice_drop<const D: usize>(
         .collect()
 }
 
+/// The circular (spherical) drop of radius `radius` (length) cut from the lattice, its sites
+/// mapped affinely onto the ellipsoid of `semi_axes` turned by `angle` (radians) in the x–y
+/// plane: offsets along the turned axis k are scaled by a_k/R. With the mode-2 semi-axes the map
+/// keeps the area (volume), so the particle volume L0^d still fills the drop.
+pub fn stretched_drop<const D: usize>(
+    centre: Vect<D>,
+    radius: f64,
+    semi_axes: Vect<D>,
+    angle: f64,
+    l0: f64,
+    packing: Packing,
+) -> Vec<Vect<D>> {
+    let (sin, cos) = angle.sin_cos();
+    lattice_drop(centre, Vect::<D>::repeat(radius), 0.0, l0, packing)
+        .into_iter()
+        .map(|r| {
+            let d = r - centre;
+            let mut t = d;
+            t[0] = cos * d[0] + sin * d[1];
+            t[1] = -sin * d[0] + cos * d[1];
+            for k in 0..D {
+                t[k] *= semi_axes[k] / radius;
+            }
+            let mut back = t;
+            back[0] = cos * t[0] - sin * t[1];
+            back[1] = sin * t[0] + cos * t[1];
+            centre + back
+        })
+        .collect()
+}
+
 /// Semi-axes of the mode-2 ellipse (ellipsoid) of amplitude ε with the volume of a sphere of
 /// radius R: R(1 + ε) along x and R (1 + ε)^(−1/(d−1)) across (length).
 pub fn mode2_semi_axes<const D: usize>(radius: f64, amplitude: f64) -> Vect<D> {
@@ -203,6 +234,39 @@ mod tests {
                 "{degrees}°: {along} vs {expect}"
             );
             assert!(across.abs() < 1e-9 * expect, "{degrees}°: {across}");
+        }
+    }
+
+    /// A stretched ellipse's second moments are the continuum ellipse's at any angle and on
+    /// either lattice, to rounding: the circle it is mapped from has isotropic second moments
+    /// (fourfold or sixfold symmetry), and the map scales them by the semi-axes' squares.
+    #[test]
+    fn stretched_ellipse_has_the_continuum_moments_at_any_angle() {
+        let (l0, radius, eps) = (0.2 / 24.0, 0.2, 0.05);
+        let ax = mode2_semi_axes::<2>(radius, eps);
+        let expect = (ax[0].powi(2) - ax[1].powi(2)) / (ax[0].powi(2) + ax[1].powi(2));
+        let c = Vect::<2>::new(0.5, 0.5);
+        for packing in [Packing::Square, Packing::Hexagonal] {
+            let n = lattice_drop(c, Vect::<2>::repeat(radius), 0.0, l0, packing).len();
+            for degrees in [0.0f64, 17.0, 30.0, 45.0] {
+                let pts = stretched_drop(c, radius, ax, degrees.to_radians(), l0, packing);
+                assert_eq!(pts.len(), n);
+                let (xx, yy, xy) = pts.iter().fold((0.0, 0.0, 0.0), |(a, b, e), r| {
+                    let d = r - c;
+                    (a + d[0] * d[0], b + d[1] * d[1], e + d[0] * d[1])
+                });
+                let (s, co) = (2.0 * degrees.to_radians()).sin_cos();
+                let along = ((xx - yy) * co + 2.0 * xy * s) / (xx + yy);
+                let across = (-(xx - yy) * s + 2.0 * xy * co) / (xx + yy);
+                assert!(
+                    (along / expect - 1.0).abs() < 1e-9,
+                    "{packing:?} {degrees}°: {along}"
+                );
+                assert!(
+                    across.abs() < 1e-9 * expect,
+                    "{packing:?} {degrees}°: {across}"
+                );
+            }
         }
     }
 

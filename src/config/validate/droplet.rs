@@ -89,7 +89,9 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
                 positive("oscillation.perturbation.v0", v0)?;
                 positive("oscillation.perturbation.r0", r0)?;
             }
-            Perturbation::Ellipse { amplitude, angle } => {
+            Perturbation::Ellipse {
+                amplitude, angle, ..
+            } => {
                 in_range("oscillation.perturbation.amplitude", amplitude, 0.0, 0.5)?;
                 if !(angle.is_finite() && angle.abs() <= 90.0) {
                     return refuse(
