@@ -116,6 +116,54 @@ fn csf_oscillating_drop_against_the_exact_viscous_theory() {
     assert_eq!(r.isolated_particles, 0);
 }
 
+/// On the hexagonal lattice (isotropic fourth moments) a drop stretched from the circle rings the
+/// same along x and at 30°, which for that lattice is the same oscillation started half a cycle
+/// later (elongated along y): the damping and the period agree to 0.5% and 0.3% (measured 0.17%
+/// and 0.11% at R/L0 = 12, where the square lattice's 0° and 45° differ by 28% in damping at
+/// R/L0 = 24). Both against the exact viscous theory: the period within 6% and the rate within
+/// 18% (measured −4.8% and −15.3%: the pressure condition's half spacing and the surface
+/// layer's dissipation, issue 14).
+#[test]
+fn a_hexagonal_drop_rings_the_same_at_any_angle() {
+    let ring = |angle: f64| {
+        let exp = experiment(&format!(
+            r#"{{"name": "t", "dimension": 2,
+                "fluid": {{"density": 1.0, "viscosity": 0.05}},
+                "surface_tension": {{"model": "csf", "sigma": 1.0}},
+                "droplet": {{"radius": 0.2, "spacing": 0.016666666666666666, "box": 1.0,
+                             "packing": "hexagonal"}},
+                "oscillation": {{"perturbation": {{"kind": "ellipse", "amplitude": 0.05,
+                                 "angle": {angle}, "start": "stretched"}}, "periods": 2}},
+                "kernel": {{"h_over_dx": 1.5}}}}"#
+        ));
+        let r = oscillating_droplet::run::<2>(&exp, &RunContext::default());
+        assert!(r.failure.is_none(), "{:?}", r.failure);
+        let m = oscillating_droplet::measure(&exp, &r);
+        (
+            r.fit.expect("fit"),
+            m.period_exact_error.unwrap(),
+            m.damping_exact_error.unwrap(),
+        )
+    };
+    let (along, p0, d0) = ring(0.0);
+    let (turned, p30, d30) = ring(30.0);
+    println!("0°: period {p0:+.4}, rate {d0:+.4}; 30°: period {p30:+.4}, rate {d30:+.4}");
+    assert!(
+        (along.rate / turned.rate - 1.0).abs() < 0.005,
+        "{along:?} {turned:?}"
+    );
+    assert!(
+        (along.omega / turned.omega - 1.0).abs() < 0.003,
+        "{along:?} {turned:?}"
+    );
+    for (p, d) in [(p0, d0), (p30, d30)] {
+        assert!(
+            p.abs() < 0.06 && d.abs() < 0.18,
+            "period {p:+.4}, rate {d:+.4}"
+        );
+    }
+}
+
 /// No surface force: a drop set moving stays one drop (no particle leaves it, the motion
 /// decays by viscosity alone) and its Laplace σ is zero.
 #[test]

@@ -111,6 +111,7 @@ fn mutated_experiment_files_are_refused_by_field_and_never_panic() {
         ("droplet_static_3d.json", Protocol::StaticDroplet),
         ("droplet_oscillating.json", Protocol::OscillatingDroplet),
         ("droplet_oscillating_45.json", Protocol::OscillatingDroplet),
+        ("droplet_oscillating_hex.json", Protocol::OscillatingDroplet),
         ("droplet_adami.json", Protocol::OscillatingDroplet),
         ("droplet_oscillating_3d.json", Protocol::OscillatingDroplet),
         ("taylor_green.json", Protocol::TaylorGreen),

@@ -118,6 +118,60 @@ fn central_viscous_operator_is_the_laplacian_plus_twice_grad_div() {
     );
 }
 
+/// On the hexagonal lattice the central operator's fourth moments are isotropic: a transverse
+/// wave's gain against the continuum ν∇²u = −k²u is the same in every direction (measured
+/// −2.1% at h = 1.5 L0, η² = 0.01 h², k L0 = 0.02, within 1e-4 of each other), where the square
+/// lattice's runs from −19% to +14%. Evaluated at the centre of a hexagonal disc of radius 12 L0,
+/// whose kernel support lies inside the disc.
+#[test]
+fn central_viscous_operator_is_isotropic_on_the_hexagonal_lattice() {
+    use rheo::config::droplet::Packing;
+    use rheo::scenes::droplet::lattice_drop;
+    let (l0, h_over_dx, k) = (1.0, 1.5, 0.02);
+    let domain = PeriodicBox::new(Vect::<2>::repeat(60.0));
+    let c = Vect::<2>::repeat(30.0);
+    let gains = |packing| -> Vec<f64> {
+        let pos = lattice_drop(c, Vect::<2>::repeat(12.0), 0.0, l0, packing);
+        let kernel = WendlandC4::<2>::new(h_over_dx * l0);
+        let mut pairs = Pairs::default();
+        build_pairs(
+            &domain,
+            &kernel,
+            0.01 * kernel.h * kernel.h,
+            &pos,
+            &mut pairs,
+        );
+        // The particle nearest the centre (the hexagonal disc has one on it).
+        let i = (0..pos.len())
+            .min_by(|&a, &b| (pos[a] - c).norm().total_cmp(&(pos[b] - c).norm()))
+            .unwrap();
+        [0.0f64, 15.0, 30.0, 45.0, 60.0]
+            .iter()
+            .map(|deg| {
+                let (s, co) = deg.to_radians().sin_cos();
+                let (kv, t) = (Vect::<2>::new(co, s) * k, Vect::<2>::new(-s, co));
+                // The wave's crest at particle i: u = t cos(k·(r − r_i)).
+                let u: Vec<Vect<2>> = pos
+                    .iter()
+                    .map(|r| t * kv.dot(&(r - pos[i])).cos())
+                    .collect();
+                let mut out = vec![Vect::<2>::zeros(); pos.len()];
+                central_viscous(&pairs, l0 * l0, &u, &mut out);
+                out[i].dot(&t) / (-k * k)
+            })
+            .collect()
+    };
+    let hex = gains(Packing::Hexagonal);
+    let square = gains(Packing::Square);
+    println!("gains by direction 0–60°: hexagonal {hex:.5?}, square {square:.5?}");
+    let spread = |g: &[f64]| {
+        g.iter().cloned().fold(f64::MIN, f64::max) - g.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    assert!(spread(&hex) < 1e-4, "{hex:?}");
+    assert!(hex.iter().all(|g| (g - 1.0).abs() < 0.03), "{hex:?}");
+    assert!(spread(&square) > 0.3, "{square:?}");
+}
+
 /// −Σ_j V x_ij² W'(r)/r on the infinite 2D unit lattice: the second moment that the gradient
 /// and divergence carry, summed directly from the kernel polynomial (independent of the engine).
 fn lattice_moment_2d(h_over_dx: f64) -> f64 {
