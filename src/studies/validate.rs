@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 29] = [
+pub const BUNDLED: [(&str, &str); 31] = [
     ("sweep", "experiments/saos.json"),
     // The bundled sweep with the consistent viscous Laplacian (issue 16's G″ target).
     ("sweep", "experiments/saos_moment_corrected.json"),
@@ -17,6 +17,10 @@ pub const BUNDLED: [(&str, &str); 29] = [
     ("oscillate", "experiments/droplet_oscillating.json"),
     // The same drop released along the lattice's diagonal: the viscous operator's anisotropy.
     ("oscillate", "experiments/droplet_oscillating_45.json"),
+    // The drop on the hexagonal lattice (isotropic fourth moments), stretched from the circle,
+    // along x and at 30°: what of the error is left without the square lattice's anisotropy.
+    ("oscillate", "experiments/droplet_oscillating_hex.json"),
+    ("oscillate", "experiments/droplet_oscillating_hex_30.json"),
     ("oscillate", "experiments/droplet_adami.json"),
     ("oscillate", "experiments/droplet_oscillating_3d.json"),
     ("film", "experiments/film.json"),
@@ -31,7 +35,8 @@ pub const BUNDLED: [(&str, &str); 29] = [
     ("converge", "experiments/convergence_taylor_green.json"),
     ("converge", "experiments/convergence_taylor_green_dt.json"),
     ("converge", "experiments/convergence_oldroyd_b.json"),
-    // The 2D drop ladder R/L0 = 12–48 against the exact viscous theory (≈ 20 min).
+    // The 2D drop ladder R/L0 = 12–48 against the exact viscous theory, on the square lattice
+    // and on the hexagonal one (≈ 40 min).
     ("converge", "experiments/convergence_droplet.json"),
     ("stability", "experiments/stability.json"),
     ("map", "experiments/pif_map.json"),
