@@ -118,6 +118,14 @@ fn central_viscous_operator_is_the_laplacian_plus_twice_grad_div() {
     );
 }
 
+/// The pairs of `pos` in `domain` for smoothing length `h`, η² = 0.01 h².
+fn pairs_of(domain: &PeriodicBox<2>, h: f64, pos: &[Vect<2>]) -> Pairs<2> {
+    let kernel = WendlandC4::<2>::new(h);
+    let mut pairs = Pairs::default();
+    build_pairs(domain, &kernel, 0.01 * h * h, pos, &mut pairs);
+    pairs
+}
+
 /// On the hexagonal lattice the central operator's fourth moments are isotropic: a transverse
 /// wave's gain against the continuum ν∇²u = −k²u is the same in every direction (measured
 /// −2.1% at h = 1.5 L0, η² = 0.01 h², k L0 = 0.02, within 1e-4 of each other), where the square
@@ -132,15 +140,7 @@ fn central_viscous_operator_is_isotropic_on_the_hexagonal_lattice() {
     let c = Vect::<2>::repeat(30.0);
     let gains = |packing| -> Vec<f64> {
         let pos = lattice_drop(c, Vect::<2>::repeat(12.0), 0.0, l0, packing);
-        let kernel = WendlandC4::<2>::new(h_over_dx * l0);
-        let mut pairs = Pairs::default();
-        build_pairs(
-            &domain,
-            &kernel,
-            0.01 * kernel.h * kernel.h,
-            &pos,
-            &mut pairs,
-        );
+        let pairs = pairs_of(&domain, h_over_dx * l0, &pos);
         // The particle nearest the centre (the hexagonal disc has one on it).
         let i = (0..pos.len())
             .min_by(|&a, &b| (pos[a] - c).norm().total_cmp(&(pos[b] - c).norm()))
@@ -467,14 +467,7 @@ fn the_consistent_laplacian_is_exact_for_quadratics_on_a_sheared_lattice() {
     // A box large enough that nothing wraps: only particles away from the hull are checked.
     let domain = PeriodicBox::new(Vect::<2>::repeat(3.0));
     let kernel = WendlandC4::<2>::new(1.5 * base.l0);
-    let mut pairs = Pairs::default();
-    build_pairs(
-        &domain,
-        &kernel,
-        0.01 * kernel.h * kernel.h,
-        &pos,
-        &mut pairs,
-    );
+    let pairs = pairs_of(&domain, kernel.h, &pos);
     let c = Cloud {
         domain,
         pos,

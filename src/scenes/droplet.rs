@@ -202,6 +202,19 @@ mod tests {
         assert!((nearest / (l0 * (2.0 / 3f64.sqrt()).sqrt()) - 1.0).abs() < 1e-12);
     }
 
+    /// The second-moment deformation of `pts` about `c` along axes turned by `degrees`, and
+    /// across them (dimensionless).
+    fn deformation_moments(pts: &[Vect<2>], c: Vect<2>, degrees: f64) -> (f64, f64) {
+        let (xx, yy, xy) = pts.iter().fold((0.0, 0.0, 0.0), |(a, b, e), r| {
+            let d = r - c;
+            (a + d[0] * d[0], b + d[1] * d[1], e + d[0] * d[1])
+        });
+        let (s, co) = (2.0 * degrees.to_radians()).sin_cos();
+        let along = ((xx - yy) * co + 2.0 * xy * s) / (xx + yy);
+        let across = (-(xx - yy) * s + 2.0 * xy * co) / (xx + yy);
+        (along, across)
+    }
+
     /// A turned ellipse's second moments are the continuum ellipse's, (a² − b²)/(a² + b²) along
     /// its long axis and none across, at 0° and at 45° to the square lattice and at 0° and 30°
     /// to the hexagonal one (its mirror lines; R/L0 = 24, ε = 0.05). Along: within 10%, because
@@ -221,13 +234,7 @@ mod tests {
         ] {
             let c = Vect::<2>::new(0.5, 0.5);
             let pts = lattice_drop(c, ax, degrees.to_radians(), l0, packing);
-            let (xx, yy, xy) = pts.iter().fold((0.0, 0.0, 0.0), |(a, b, e), r| {
-                let d = r - c;
-                (a + d[0] * d[0], b + d[1] * d[1], e + d[0] * d[1])
-            });
-            let (s, co) = (2.0 * degrees.to_radians()).sin_cos();
-            let along = ((xx - yy) * co + 2.0 * xy * s) / (xx + yy);
-            let across = (-(xx - yy) * s + 2.0 * xy * co) / (xx + yy);
+            let (along, across) = deformation_moments(&pts, c, degrees);
             println!("{packing:?} {degrees}°: along {along}, across {across}, continuum {expect}");
             assert!(
                 (along / expect - 1.0).abs() < 0.1,
@@ -251,13 +258,7 @@ mod tests {
             for degrees in [0.0f64, 17.0, 30.0, 45.0] {
                 let pts = stretched_drop(c, radius, ax, degrees.to_radians(), l0, packing);
                 assert_eq!(pts.len(), n);
-                let (xx, yy, xy) = pts.iter().fold((0.0, 0.0, 0.0), |(a, b, e), r| {
-                    let d = r - c;
-                    (a + d[0] * d[0], b + d[1] * d[1], e + d[0] * d[1])
-                });
-                let (s, co) = (2.0 * degrees.to_radians()).sin_cos();
-                let along = ((xx - yy) * co + 2.0 * xy * s) / (xx + yy);
-                let across = (-(xx - yy) * s + 2.0 * xy * co) / (xx + yy);
+                let (along, across) = deformation_moments(&pts, c, degrees);
                 assert!(
                     (along / expect - 1.0).abs() < 1e-9,
                     "{packing:?} {degrees}°: {along}"
