@@ -18,9 +18,7 @@ pub fn lattice_drop<const D: usize>(
 ) -> Vec<Vect<D>> {
     let (sin, cos) = angle.sin_cos();
     let inside = |r: &Vect<D>| {
-        let mut turned = *r;
-        turned[0] = cos * r[0] + sin * r[1];
-        turned[1] = -sin * r[0] + cos * r[1];
+        let turned = turn(r, sin, cos);
         let q: f64 = (0..D).map(|k| (turned[k] / semi_axes[k]).powi(2)).sum();
         q < 1.0
     };
@@ -70,6 +68,15 @@ pub fn lattice_drop<const D: usize>(
         .collect()
 }
 
+/// `r` in axes turned by the angle whose sine and cosine are given, in the x–y plane (the
+/// offset turned by minus that angle; pass −sin to turn back).
+fn turn<const D: usize>(r: &Vect<D>, sin: f64, cos: f64) -> Vect<D> {
+    let mut t = *r;
+    t[0] = cos * r[0] + sin * r[1];
+    t[1] = -sin * r[0] + cos * r[1];
+    t
+}
+
 /// The circular (spherical) drop of radius `radius` (length) cut from the lattice, its sites
 /// mapped affinely onto the ellipsoid of `semi_axes` turned by `angle` (radians) in the x–y
 /// plane: offsets along the turned axis k are scaled by a_k/R. With the mode-2 semi-axes the map
@@ -86,17 +93,11 @@ pub fn stretched_drop<const D: usize>(
     lattice_drop(centre, Vect::<D>::repeat(radius), 0.0, l0, packing)
         .into_iter()
         .map(|r| {
-            let d = r - centre;
-            let mut t = d;
-            t[0] = cos * d[0] + sin * d[1];
-            t[1] = -sin * d[0] + cos * d[1];
+            let mut t = turn(&(r - centre), sin, cos);
             for k in 0..D {
                 t[k] *= semi_axes[k] / radius;
             }
-            let mut back = t;
-            back[0] = cos * t[0] - sin * t[1];
-            back[1] = sin * t[0] + cos * t[1];
-            centre + back
+            centre + turn(&t, -sin, cos)
         })
         .collect()
 }
