@@ -7,6 +7,10 @@
 //! W″ r̂r̂ + (W′/r)(I − r̂r̂) is the kernel Hessian, symmetric and even in r. So
 //! F_i = −∂E/∂x_i = −γ hV Σ_j H_ij (n_i − n_j): a pair force F_ij = −γ hV H_ij (n_i − n_j),
 //! antisymmetric (momentum kept pair by pair), not central.
+//!
+//! Limit. Σ|n|² over a surface layer of width w goes as 1/w, so E is lowered by diluting the
+//! surface (test `the_energy_falls_as_the_surface_layer_spreads`). ISPH keeps only the interior
+//! incompressible, so under this force alone a film or a drop sheds its surface layer.
 
 use crate::engine::domain::{Tensor, Vect};
 use crate::engine::force::{ForceContext, ForceModel};
@@ -227,6 +231,55 @@ mod tests {
             for a in 0..3 {
                 assert!((h[(a, c)] - col[a]).abs() < 1e-6 * h.amax(), "{a}{c}");
             }
+        }
+    }
+
+    /// Why this energy cannot hold a free surface by itself: on a lattice slab (6 columns, 12
+    /// rows, L0 = 1, h = 1.5 L0, γ = 1) E falls as the outer rows move out, by 36% at a gap of
+    /// 1.2 L0 and 48% at 1.5 L0, so nothing in it keeps the surface layer at the bulk density.
+    /// ISPH holds only the interior incompressible (the surface rows are Dirichlet), and a film or
+    /// drop under this force alone spreads. Reference: an independent brute-force Python sum of
+    /// (1/2)|h Σ V ∇W|² with the same Wendland C4 kernel, per unit width.
+    #[test]
+    fn the_energy_falls_as_the_surface_layer_spreads() {
+        use crate::engine::domain::PeriodicBox;
+        use crate::engine::neighbours::build_pairs;
+        let domain = PeriodicBox::new(Vect::<2>::new(6.0, 40.0));
+        let kernel = WendlandC4::<2>::new(1.5);
+        let model = PismfEnergy::<2>::new(1.0, kernel, 1.0, 1.0);
+        let per_width = |outer_gap: f64| {
+            let mut y = vec![10.0];
+            for row in 1..12 {
+                let gap = if row == 1 || row == 11 {
+                    outer_gap
+                } else {
+                    1.0
+                };
+                y.push(y[row - 1] + gap);
+            }
+            let pos: Vec<Vect<2>> = y
+                .iter()
+                .flat_map(|&y| (0..6).map(move |i| Vect::<2>::new(i as f64 + 0.5, y)))
+                .collect();
+            let mut pairs = Pairs::default();
+            build_pairs(&domain, &kernel, 0.0, &pos, &mut pairs);
+            model.energy(&pairs) / 6.0
+        };
+        let python = [
+            (1.0, 0.475795109518292),
+            (1.1, 0.37971915885836016),
+            (1.2, 0.30679067484243683),
+            (1.5, 0.24727430945639942),
+        ];
+        let mut last = f64::INFINITY;
+        for (gap, reference) in python {
+            let e = per_width(gap);
+            assert!(
+                (e / reference - 1.0).abs() < 1e-9,
+                "gap {gap}: {e} against {reference}"
+            );
+            assert!(e < last, "gap {gap}: {e} does not fall below {last}");
+            last = e;
         }
     }
 }
