@@ -49,7 +49,8 @@ fn csf_static_drop_obeys_young_laplace() {
 /// CSF drop in other units (ρ 1, μ 0.01, σ 0.5, R 0.25, L0 0.0125: R/L0 = 20, Oh = 0.028),
 /// released as a mode-2 ellipse: its damped period and decay rate against the exact viscous
 /// theory reduced the same way (analysis/viscous_drop.rs, itself checked against the
-/// independent mpmath implementation). Measured at 2019193: period −1.75%, rate −10.9%; the
+/// independent mpmath implementation). Measured: period −1.75%, rate −9.1% (−10.9% at 2019193,
+/// before the central operator dropped the Laplacian weight's η²); the
 /// tolerances (3% and 14%) hold what the method achieves now, short of the 1% and 3% targets (issue 14:
 /// the pressure condition sits half a spacing inside the edge, and the surface layer's
 /// truncated support dissipates less).
@@ -118,10 +119,10 @@ fn csf_oscillating_drop_against_the_exact_viscous_theory() {
 
 /// On the hexagonal lattice (isotropic fourth moments) a drop stretched from the circle rings the
 /// same along x and at 30°, which for that lattice is the same oscillation started half a cycle
-/// later (elongated along y): the damping and the period agree to 0.5% and 0.3% (measured 0.17%
-/// and 0.11% at R/L0 = 12, where the square lattice's 0° and 45° differ by 28% in damping at
+/// later (elongated along y): the damping and the period agree to 0.5% and 0.3% (measured 0.2%
+/// and 0.1% at R/L0 = 12, where the square lattice's 0° and 45° differ by 28% in damping at
 /// R/L0 = 24). Both against the exact viscous theory: the period within 6% and the rate within
-/// 18% (measured −4.8% and −15.3%: the pressure condition's half spacing and the surface
+/// 18% (measured −4.8% and −14.0%: the pressure condition's half spacing and the surface
 /// layer's dissipation, issue 14).
 #[test]
 fn a_hexagonal_drop_rings_the_same_at_any_angle() {

@@ -81,7 +81,7 @@ fn renormalised_laplacian_removes_the_bias_in_3d() {
 /// The central viscous operator is ∇²u + 2∇(∇·u): a shear wave u = (sin 2πy, 0) feels
 /// −4π² u, a compression wave u = (sin 2πx, 0) three times that. It samples the lattice's
 /// fourth moments, which a square lattice does not make isotropic at small h: the shear gain
-/// is measured at −19% for h = 1.5 L0, and the bias must shrink as the support grows (within
+/// is measured at −18% for h = 1.5 L0, and the bias must shrink as the support grows (within
 /// 5% for both waves at h = 2.5 L0).
 #[test]
 fn central_viscous_operator_is_the_laplacian_plus_twice_grad_div() {
@@ -127,10 +127,12 @@ fn pairs_of(domain: &PeriodicBox<2>, h: f64, pos: &[Vect<2>]) -> Pairs<2> {
 }
 
 /// On the hexagonal lattice the central operator's fourth moments are isotropic: a transverse
-/// wave's gain against the continuum ν∇²u = −k²u is the same in every direction (measured
-/// −2.1% at h = 1.5 L0, η² = 0.01 h², k L0 = 0.02, within 1e-4 of each other), where the square
-/// lattice's runs from −19% to +14%. Evaluated at the centre of a hexagonal disc of radius 12 L0,
-/// whose kernel support lies inside the disc.
+/// wave's gain against the continuum ν∇²u = −k²u is the same in every direction (within 1e-4 of
+/// each other), where the square lattice's runs from −18% to +16%. At k L0 = 0.02 the gain is the
+/// lattice's second moment −Σ_j V (W′/r) r² / d, 0.9939161 at h = 1.5 L0 (independent Python
+/// sum over the infinite hexagonal lattice of the Wendland C4 polynomial; 0.9788 with the
+/// Laplacian weight's η² = 0.01 h², which the operator no longer takes). Evaluated at the centre
+/// of a hexagonal disc of radius 12 L0, whose kernel support lies inside the disc.
 #[test]
 fn central_viscous_operator_is_isotropic_on_the_hexagonal_lattice() {
     use rheo::config::droplet::Packing;
@@ -168,7 +170,7 @@ fn central_viscous_operator_is_isotropic_on_the_hexagonal_lattice() {
         g.iter().cloned().fold(f64::MIN, f64::max) - g.iter().cloned().fold(f64::MAX, f64::min)
     };
     assert!(spread(&hex) < 1e-4, "{hex:?}");
-    assert!(hex.iter().all(|g| (g - 1.0).abs() < 0.03), "{hex:?}");
+    assert!(hex.iter().all(|g| (g - 0.9939161).abs() < 2e-4), "{hex:?}");
     assert!(spread(&square) > 0.3, "{square:?}");
 }
 

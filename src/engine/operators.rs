@@ -15,8 +15,12 @@ pub fn shepard<const D: usize>(pairs: &Pairs<D>, volume: f64, w0: f64, out: &mut
     });
 }
 
-/// The central viscous operator per unit ν, 2(d+2) Σ_j V F_ij (u_ij·r̂_ij) r̂_ij (1/time·velocity
-/// per length²): ∇²u + 2∇(∇·u) in the bulk; a pair dashpot, so momentum is kept.
+/// The central viscous operator per unit ν, 2(d+2) Σ_j V (W′/r)_ij (u_ij·r̂_ij) r̂_ij
+/// (1/time·velocity per length²): ∇²u + 2∇(∇·u) in the bulk; a pair dashpot, so momentum is
+/// kept. It takes W′/r itself, not the Laplacian weight F = r²(W′/r)/(r² + η²): η² keeps that
+/// weight's 1/r² finite, which this form does not need (W′/r is finite at r = 0), and it lowers
+/// the second moment by 1.5% at h = 1.5 L0, η² = 0.01 h² (0.9788 against 0.9939 on the hexagonal
+/// lattice): a 1.5% low viscosity.
 pub fn central_viscous<const D: usize>(
     pairs: &Pairs<D>,
     volume: f64,
@@ -31,7 +35,8 @@ pub fn central_viscous<const D: usize>(
             let r2 = r.norm_squared();
             if r2 > 0.0 {
                 let uij = vel[i] - vel[pairs.j[p] as usize];
-                s += r * (pairs.lap[p] * uij.dot(&r) / r2);
+                let dw_over_r = pairs.grad[p].dot(&r) / r2;
+                s += r * (dw_over_r * uij.dot(&r) / r2);
             }
         }
         *a = s * k;

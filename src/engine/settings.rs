@@ -38,7 +38,7 @@ pub enum ViscousOperator {
     /// stress-free term (Lamb's damping of an oscillating drop). Explicit integration only.
     Central,
     /// Central in free-surface scenes (unless integration is set to implicit), Laplacian in
-    /// periodic ones: on a square lattice at h = 1.5 L0 the central form's shear gain is −19%
+    /// periodic ones: on a square lattice at h = 1.5 L0 the central form's shear gain is −18%
     /// (its fourth lattice moments are not isotropic), which SAOS would see in G″.
     Auto,
 }
