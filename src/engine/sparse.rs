@@ -118,24 +118,29 @@ impl SymOp<'_> {
         });
     }
 
-    /// y0 = A x0 and y1 = A x1 (a 2D velocity) in one pass over the matrix, each sum in entry
-    /// order as in `mul`.
-    pub fn mul_two(&self, x0: &[f64], x1: &[f64], y0: &mut [f64], y1: &mut [f64]) {
+    /// y_k = A x_k for K columns (a velocity's components) in one pass over the matrix, each
+    /// sum in entry order as in `mul`.
+    pub fn mul_cols<const K: usize>(&self, x: [&[f64]; K], y: [&mut [f64]; K]) {
         const CHUNK: usize = 256;
-        y0.par_chunks_mut(CHUNK)
-            .zip(y1.par_chunks_mut(CHUNK))
-            .enumerate()
-            .for_each(|(c, (yc0, yc1))| {
-                for (k, (y0, y1)) in yc0.iter_mut().zip(yc1).enumerate() {
-                    let (v, cols) = self.row(c * CHUNK + k);
-                    let (mut s0, mut s1) = (0.0, 0.0);
-                    for (&a, &j) in v.iter().zip(cols) {
-                        s0 += a * x0[j as usize];
-                        s1 += a * x1[j as usize];
+        let blocks = self.pattern.n().div_ceil(CHUNK);
+        let mut chunks = y.map(|v| v.chunks_mut(CHUNK));
+        let blocks: Vec<[&mut [f64]; K]> = (0..blocks)
+            .map(|_| std::array::from_fn(|k| chunks[k].next().expect("one chunk per block")))
+            .collect();
+        blocks.into_par_iter().enumerate().for_each(|(c, mut yb)| {
+            for r in 0..yb[0].len() {
+                let (v, cols) = self.row(c * CHUNK + r);
+                let mut s = [0.0; K];
+                for (&a, &j) in v.iter().zip(cols) {
+                    for (sk, xk) in s.iter_mut().zip(&x) {
+                        *sk += a * xk[j as usize];
                     }
-                    (*y0, *y1) = (s0, s1);
                 }
-            });
+                for (yk, sk) in yb.iter_mut().zip(s) {
+                    yk[r] = sk;
+                }
+            }
+        });
     }
 }
 
@@ -178,24 +183,22 @@ impl LinOp<f64> for SymOp<'_> {
         _par: Par,
         _stack: &mut MemStack,
     ) {
-        if rhs.ncols() == 2 {
-            let col = |c| {
-                rhs.col(c)
-                    .try_as_col_major()
-                    .expect("contiguous column")
-                    .as_slice()
-            };
-            let (y0, y1) = out.split_at_col_mut(1);
-            let y0 = y0
-                .col_mut(0)
-                .try_as_col_major_mut()
-                .expect("contiguous column");
-            let y1 = y1
-                .col_mut(0)
-                .try_as_col_major_mut()
-                .expect("contiguous column");
-            self.mul_two(col(0), col(1), y0.as_slice_mut(), y1.as_slice_mut());
-            return;
+        let col = |c| {
+            rhs.col(c)
+                .try_as_col_major()
+                .expect("contiguous column")
+                .as_slice()
+        };
+        match rhs.ncols() {
+            2 => {
+                let [y0, y1] = columns_mut(out);
+                return self.mul_cols([col(0), col(1)], [y0, y1]);
+            }
+            3 => {
+                let [y0, y1, y2] = columns_mut(out);
+                return self.mul_cols([col(0), col(1), col(2)], [y0, y1, y2]);
+            }
+            _ => {}
         }
         for c in 0..rhs.ncols() {
             let x = rhs
@@ -221,6 +224,19 @@ impl LinOp<f64> for SymOp<'_> {
     ) {
         self.apply(out, rhs, par, stack)
     }
+}
+
+/// The K columns of `out` as contiguous slices (K must be its column count).
+fn columns_mut<const K: usize>(out: MatMut<'_, f64>) -> [&mut [f64]; K] {
+    let mut rest = Some(out);
+    std::array::from_fn(|_| {
+        let (head, tail) = rest.take().expect("K columns").split_at_col_mut(1);
+        rest = Some(tail);
+        head.col_mut(0)
+            .try_as_col_major_mut()
+            .expect("contiguous column")
+            .as_slice_mut()
+    })
 }
 
 #[cfg(test)]
@@ -302,7 +318,13 @@ mod tests {
         };
         let (mut z0, mut z1, mut y1) = ([0.0; 5], [0.0; 5], [0.0; 5]);
         op.mul(&x1, &mut y1);
-        op.mul_two(&x, &x1, &mut z0, &mut z1);
+        op.mul_cols([&x, &x1], [&mut z0, &mut z1]);
         assert_eq!((z0, z1), (y, y1));
+        // And three.
+        let x2 = [-3.0, 0.25, 1.5, -0.75, 2.5];
+        let (mut y2, mut w0, mut w1, mut w2) = ([0.0; 5], [0.0; 5], [0.0; 5], [0.0; 5]);
+        op.mul(&x2, &mut y2);
+        op.mul_cols([&x, &x1, &x2], [&mut w0, &mut w1, &mut w2]);
+        assert_eq!((w0, w1, w2), (y, y1, y2));
     }
 }
