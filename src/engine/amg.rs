@@ -46,6 +46,9 @@ const COARSEST: usize = 256;
 const MAX_LEVELS: usize = 12;
 /// Rows per smoother block (at least one block a level).
 const BLOCK_ROWS: usize = 4096;
+/// Rows per parallel task of the set-up (products, strength, level split): enough work to
+/// outweigh a task's dispatch, and independent of the thread count.
+const SETUP_ROWS: usize = 1024;
 
 /// A sparse matrix in compressed rows.
 #[derive(Clone, Debug, Default)]
@@ -106,38 +109,57 @@ impl Csr {
         }
     }
 
-    /// The product A B (Gustavson's row-by-row algorithm with a dense accumulator).
+    /// The product A B (Gustavson's row-by-row algorithm with a dense accumulator), rows in
+    /// parallel runs of `SETUP_ROWS`. Each row is summed in the same order whichever thread
+    /// takes it, so the product does not depend on the thread count.
     fn matmul(&self, b: &Csr) -> Csr {
-        let mut acc = vec![0.0; b.ncols];
-        let mut mark = vec![usize::MAX; b.ncols];
+        let n = self.nrows();
+        let runs: Vec<(Vec<usize>, Vec<usize>, Vec<f64>)> = (0..n.div_ceil(SETUP_ROWS))
+            .into_par_iter()
+            .map_init(
+                || (vec![0.0; b.ncols], vec![usize::MAX; b.ncols], Vec::new()),
+                |(acc, mark, row), r| {
+                    let rows = r * SETUP_ROWS..((r + 1) * SETUP_ROWS).min(n);
+                    let (mut len, mut col, mut val) = (Vec::new(), Vec::new(), Vec::new());
+                    for i in rows {
+                        row.clear();
+                        for k in self.ptr[i]..self.ptr[i + 1] {
+                            let (j, a) = (self.col[k], self.val[k]);
+                            for m in b.ptr[j]..b.ptr[j + 1] {
+                                let c = b.col[m];
+                                if mark[c] != i {
+                                    mark[c] = i;
+                                    acc[c] = 0.0;
+                                    row.push(c);
+                                }
+                                acc[c] += a * b.val[m];
+                            }
+                        }
+                        row.sort_unstable();
+                        for &c in row.iter() {
+                            col.push(c);
+                            val.push(acc[c]);
+                        }
+                        len.push(row.len());
+                    }
+                    (len, col, val)
+                },
+            )
+            .collect();
         let mut out = Csr {
             ncols: b.ncols,
-            ptr: Vec::with_capacity(self.nrows() + 1),
-            col: Vec::new(),
+            ptr: Vec::with_capacity(n + 1),
+            col: Vec::with_capacity(runs.iter().map(|r| r.1.len()).sum()),
             val: Vec::new(),
         };
+        out.val.reserve(out.col.capacity());
         out.ptr.push(0);
-        let mut row: Vec<usize> = Vec::new();
-        for i in 0..self.nrows() {
-            row.clear();
-            for k in self.ptr[i]..self.ptr[i + 1] {
-                let (j, a) = (self.col[k], self.val[k]);
-                for m in b.ptr[j]..b.ptr[j + 1] {
-                    let c = b.col[m];
-                    if mark[c] != i {
-                        mark[c] = i;
-                        acc[c] = 0.0;
-                        row.push(c);
-                    }
-                    acc[c] += a * b.val[m];
-                }
+        for (len, col, val) in runs {
+            for l in len {
+                out.ptr.push(out.ptr.last().unwrap() + l);
             }
-            row.sort_unstable();
-            for &c in &row {
-                out.col.push(c);
-                out.val.push(acc[c]);
-            }
-            out.ptr.push(out.col.len());
+            out.col.extend(col);
+            out.val.extend(val);
         }
         out
     }
@@ -156,6 +178,8 @@ pub struct Amg {
 fn aggregate(a: &Csr) -> (Vec<Option<usize>>, usize) {
     let n = a.nrows();
     let strong: Vec<Vec<usize>> = (0..n)
+        .into_par_iter()
+        .with_min_len(SETUP_ROWS)
         .map(|i| {
             let row = a.ptr[i]..a.ptr[i + 1];
             let largest = row
@@ -209,15 +233,17 @@ fn aggregate(a: &Csr) -> (Vec<Option<usize>>, usize) {
 /// The smoothed prolongator P = (I − ω D⁻¹A) P_t of the aggregation `agg` into `count`
 /// coarse unknowns.
 fn prolongator(a: &Csr, diag: &[f64], agg: &[Option<usize>], count: usize) -> Csr {
-    // ρ(D⁻¹A) ≤ max_i Σ_j |a_ij| / a_ii (Gershgorin).
+    // ρ(D⁻¹A) ≤ max_i Σ_j |a_ij| / a_ii (Gershgorin); a maximum is exact in any order.
     let rho = (0..a.nrows())
+        .into_par_iter()
+        .with_min_len(SETUP_ROWS)
         .map(|i| {
             (a.ptr[i]..a.ptr[i + 1])
                 .map(|k| a.val[k].abs())
                 .sum::<f64>()
                 / diag[i]
         })
-        .fold(0.0, f64::max);
+        .reduce(|| 0.0, f64::max);
     let omega = 4.0 / (3.0 * rho);
     let mut tentative = Csr {
         ncols: count,

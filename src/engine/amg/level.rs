@@ -25,18 +25,33 @@ impl Level {
         let blocks = (n / BLOCK_ROWS).max(1);
         let starts: Vec<usize> = (0..=blocks).map(|k| k * n / blocks).collect();
         let block = |i: usize| starts.partition_point(|&s| s <= i) - 1;
-        let inner = Lean::mapped(a, |i, j| {
-            let b = block(i);
-            (i != j && block(j) == b).then(|| j - starts[b])
-        });
-        let between = Lean::mapped(a, |i, j| (block(j) != block(i)).then_some(j));
+        // Four independent copies: built side by side.
+        let ((inner, between), (p, r)) = rayon::join(
+            || {
+                rayon::join(
+                    || {
+                        Lean::mapped(a, |i, j| {
+                            let b = block(i);
+                            (i != j && block(j) == b).then(|| j - starts[b])
+                        })
+                    },
+                    || Lean::mapped(a, |i, j| (block(j) != block(i)).then_some(j)),
+                )
+            },
+            || {
+                rayon::join(
+                    || Lean::mapped(p, |_, j| Some(j)),
+                    || Lean::mapped(r, |_, j| Some(j)),
+                )
+            },
+        );
         Level {
             diag,
             inner,
             between,
             starts,
-            p: Lean::mapped(p, |_, j| Some(j)),
-            r: Lean::mapped(r, |_, j| Some(j)),
+            p,
+            r,
         }
     }
 
