@@ -1,14 +1,13 @@
-//! Preconditioned conjugate gradients (faer) on the symmetric SPH matrices.
+//! The preconditioners of the symmetric SPH matrices and their conjugate-gradient solves
+//! (`cg.rs`).
 
 use super::amg::{Amg, Csr};
 use super::sparse::{Pattern, SymOp};
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::matrix_free::conjugate_gradient::{
-    conjugate_gradient, conjugate_gradient_scratch, CgError, CgParams,
-};
 use faer::matrix_free::Precond;
 use faer::{MatMut, MatRef, Par};
-use faer_precond::{Ic0, Ict, JacobiPrecond};
+use faer_precond::{Ic0, Ict};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Preconditioner for the conjugate-gradient solves.
@@ -82,7 +81,8 @@ enum Factor {
     Ic0(Ic0<usize, f64>),
     Ict(Ict<usize, f64>),
     Amg(Box<Amg>),
-    Jacobi(JacobiPrecond<f64>),
+    /// The inverse diagonal.
+    Jacobi(Vec<f64>),
 }
 
 impl std::fmt::Debug for CachedPreconditioner {
@@ -139,7 +139,25 @@ impl Factor {
             Factor::Ic0(m) => run(op, m, rhs, x, k, tol),
             Factor::Ict(m) => run(op, m, rhs, x, k, tol),
             Factor::Amg(m) => run(op, m.as_ref(), rhs, x, k, tol),
-            Factor::Jacobi(m) => run(op, m, rhs, x, k, tol),
+            Factor::Jacobi(inv) => super::cg::pcg(
+                |p, q| mul(op, p, q, k),
+                |r, z| {
+                    // z = D⁻¹ r, column by column, on all threads.
+                    z.par_chunks_mut(inv.len())
+                        .zip(r.par_chunks(inv.len()))
+                        .for_each(|(z, r)| {
+                            z.par_iter_mut()
+                                .zip(r)
+                                .zip(inv)
+                                .with_min_len(4096)
+                                .for_each(|((z, r), d)| *z = r * d)
+                        })
+                },
+                rhs,
+                x,
+                k,
+                tol,
+            ),
         }
     }
 }
@@ -264,10 +282,33 @@ pub fn solve(
     Factor::build(precond, op.pattern, op.val).run(op, rhs, x, k, tol)
 }
 
-fn jacobi(pattern: &Pattern, val: &[f64]) -> JacobiPrecond<f64> {
-    JacobiPrecond::from_inverse_diagonal(pattern.diag.iter().map(|&d| 1.0 / val[d]).collect())
+fn jacobi(pattern: &Pattern, val: &[f64]) -> Vec<f64> {
+    pattern.diag.iter().map(|&d| 1.0 / val[d]).collect()
 }
 
+/// q = A p on k columns in one pass over the matrix.
+fn mul(op: SymOp<'_>, p: &[f64], q: &mut [f64], k: usize) {
+    let n = op.pattern.n();
+    match k {
+        2 => {
+            let (q0, q1) = q.split_at_mut(n);
+            op.mul_cols([&p[..n], &p[n..]], [q0, q1]);
+        }
+        3 => {
+            let (q0, rest) = q.split_at_mut(n);
+            let (q1, q2) = rest.split_at_mut(n);
+            op.mul_cols([&p[..n], &p[n..2 * n], &p[2 * n..]], [q0, q1, q2]);
+        }
+        _ => {
+            for (pc, qc) in p.chunks(n).zip(q.chunks_mut(n)) {
+                op.mul(pc, qc);
+            }
+        }
+    }
+}
+
+/// CG with one of faer's preconditioners (applied on one thread: the incomplete factors'
+/// triangular solves are sequential, and the AMG cycle runs its own threads).
 fn run<P: Precond<f64>>(
     op: SymOp<'_>,
     precond: &P,
@@ -276,45 +317,21 @@ fn run<P: Precond<f64>>(
     k: usize,
     tol: Tolerance,
 ) -> Result<SolveStats, SolveFailure> {
-    let (rel_tol, max_iters) = (tol.relative, tol.max_iterations);
     let n = op.pattern.n();
-    let par = Par::Seq;
-    let mut mem = MemBuffer::new(conjugate_gradient_scratch(precond, op, k, par));
-    let b = MatRef::from_column_major_slice(rhs, n, k);
-    let out = MatMut::from_column_major_slice_mut(x, n, k);
-    let params = CgParams {
-        rel_tolerance: rel_tol,
-        max_iters,
-        ..Default::default()
-    };
-    // MaybeNonZero (the default) so that the warm start is used and the residual initialised.
-    match conjugate_gradient(
-        out,
-        precond,
-        op,
-        b,
-        params,
-        |_| {},
-        par,
-        MemStack::new(&mut mem),
-    ) {
-        Ok(info) => Ok(SolveStats {
-            iterations: info.iter_count,
-            rel_residual: info.rel_residual,
-        }),
-        Err(CgError::NoConvergence { rel_residual, .. }) => Err(SolveFailure {
-            reason: format!(
-                "no convergence in {max_iters} iterations (relative residual {rel_residual:.2e})"
-            ),
-            rel_residual,
-        }),
-        Err(CgError::NonPositiveDefiniteOperator) => Err(SolveFailure {
-            reason: "operator is not positive definite".into(),
-            rel_residual: f64::NAN,
-        }),
-        Err(CgError::NonPositiveDefinitePreconditioner) => Err(SolveFailure {
-            reason: "preconditioner is not positive definite".into(),
-            rel_residual: f64::NAN,
-        }),
-    }
+    let mut mem = MemBuffer::new(precond.apply_scratch(k, Par::Seq));
+    super::cg::pcg(
+        |p, q| mul(op, p, q, k),
+        |r, z| {
+            precond.apply(
+                MatMut::from_column_major_slice_mut(z, n, k),
+                MatRef::from_column_major_slice(r, n, k),
+                Par::Seq,
+                MemStack::new(&mut mem),
+            )
+        },
+        rhs,
+        x,
+        k,
+        tol,
+    )
 }

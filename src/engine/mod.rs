@@ -4,6 +4,7 @@
 
 pub mod amg;
 pub mod breakdown;
+mod cg;
 pub mod consistent_laplacian;
 pub mod domain;
 pub mod driver;
