@@ -10,6 +10,7 @@ use super::operators;
 use super::settings::{ViscousIntegration, ViscousOperator};
 use super::sparse::SymOp;
 use nalgebra::SMatrix;
+use rayon::prelude::*;
 
 impl<const D: usize> Simulation<D> {
     /// Predictor u* = u^n + Δt (ν∇²u + a) with kinematic viscosity `nu` (length²/time; the
@@ -24,6 +25,9 @@ impl<const D: usize> Simulation<D> {
             val: &w.neg_lap,
         };
         w.ustar.clear();
+        if n == 0 {
+            return Ok(0);
+        }
         if nu == 0.0 {
             w.ustar
                 .extend(self.vel.iter().zip(&w.acc).map(|(u, a)| u + a * dt));
@@ -74,19 +78,25 @@ impl<const D: usize> Simulation<D> {
                 .zip(&w.grad_p)
                 .for_each(|(a, d)| *a += d * nu);
         }
-        // ∇²u^n per component, column-major n×D in w.rhs.
-        w.col.resize(n, 0.0);
+        // −∇²u^n, column-major n×D in w.rhs: every component in one pass over the matrix
+        // (w.x holds u^n's columns until the solve's initial guess replaces them).
+        w.x.resize(n * D, 0.0);
         w.rhs.resize(n * D, 0.0);
-        for c in 0..D {
-            w.col.iter_mut().zip(&self.vel).for_each(|(x, u)| *x = u[c]);
-            op.mul(&w.col, &mut w.rhs[c * n..(c + 1) * n]);
+        w.x.par_chunks_mut(n).enumerate().for_each(|(c, x)| {
+            x.iter_mut().zip(&self.vel).for_each(|(x, u)| *x = u[c]);
+        });
+        {
+            let u: [&[f64]; D] = std::array::from_fn(|c| &w.x[c * n..(c + 1) * n]);
+            let mut out = w.rhs.chunks_mut(n);
+            let lap: [&mut [f64]; D] =
+                std::array::from_fn(|_| out.next().expect("one column per component"));
+            op.mul_cols(u, lap);
         }
-        // rhs now holds −∇²u^n.
         match self.settings.viscous_integration {
             ViscousIntegration::Explicit => {
                 // Heun: a1 = ν∇²u^n + a, ũ = u^n + Δt a1, u* = u^n + Δt (a1 + ν∇²ũ + a)/2.
                 // w.x is free until the PPE: it holds −∇²ũ.
-                w.x.resize(n * D, 0.0);
+                w.col.resize(n, 0.0);
                 let lap_tilde = &mut w.x;
                 for c in 0..D {
                     for i in 0..n {
@@ -112,19 +122,24 @@ impl<const D: usize> Simulation<D> {
                 // 14.3 at 100 000: Crank–Nicolson flips the sign of the stiff modes every step,
                 // so their correction alternates.)
                 let theta = 0.5 * dt * nu;
-                w.x.resize(n * D, 0.0);
-                for c in 0..D {
-                    for i in 0..n {
-                        let k = c * n + i;
-                        let lap = -w.rhs[k];
-                        let a = w.acc[i][c];
-                        let u = self.vel[i][c];
-                        w.x[k] = u + dt * (nu * lap + a);
-                        w.rhs[k] = u + theta * lap + dt * a;
-                    }
-                }
-                w.sys.clear();
-                w.sys.extend(w.neg_lap.iter().map(|v| theta * v));
+                let (vel, acc) = (&self.vel, &w.acc);
+                w.x.par_chunks_mut(n)
+                    .zip(w.rhs.par_chunks_mut(n))
+                    .enumerate()
+                    .for_each(|(c, (x, rhs))| {
+                        for i in 0..n {
+                            let lap = -rhs[i];
+                            let (a, u) = (acc[i][c], vel[i][c]);
+                            x[i] = u + dt * (nu * lap + a);
+                            rhs[i] = u + theta * lap + dt * a;
+                        }
+                    });
+                w.sys.resize(w.neg_lap.len(), 0.0);
+                w.sys
+                    .par_iter_mut()
+                    .zip(&w.neg_lap)
+                    .with_min_len(4096)
+                    .for_each(|(s, v)| *s = theta * v);
                 for &d in &w.pattern.diag {
                     w.sys[d] += 1.0;
                 }
