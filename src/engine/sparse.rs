@@ -1,10 +1,7 @@
-//! Symmetric sparse operators over the neighbour pattern, applied in parallel, for faer's CG.
+//! Symmetric sparse operators over the neighbour pattern, applied in parallel (`cg.rs`).
 
 use super::neighbours::{split_at_offsets, Pairs};
-use faer::dyn_stack::{MemStack, StackReq};
-use faer::matrix_free::LinOp;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{MatMut, MatRef, Par};
 use rayon::prelude::*;
 
 /// Sparsity pattern of a matrix with one row per particle: its neighbours plus the diagonal,
@@ -83,7 +80,7 @@ impl Pattern {
     }
 }
 
-/// A symmetric matrix on a `Pattern`, as a faer linear operator (parallel mat-vec).
+/// A symmetric matrix on a `Pattern` and its parallel mat-vec.
 #[derive(Debug, Clone, Copy)]
 pub struct SymOp<'a> {
     /// The pattern.
@@ -164,79 +161,6 @@ fn row_pair(a: (&[f64], &[u32]), b: (&[f64], &[u32]), x: &[f64]) -> (f64, f64) {
         sb += vb * x[cb as usize];
     }
     (sa, sb)
-}
-
-impl LinOp<f64> for SymOp<'_> {
-    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
-        StackReq::EMPTY
-    }
-    fn nrows(&self) -> usize {
-        self.pattern.n()
-    }
-    fn ncols(&self) -> usize {
-        self.pattern.n()
-    }
-    fn apply(
-        &self,
-        mut out: MatMut<'_, f64>,
-        rhs: MatRef<'_, f64>,
-        _par: Par,
-        _stack: &mut MemStack,
-    ) {
-        let col = |c| {
-            rhs.col(c)
-                .try_as_col_major()
-                .expect("contiguous column")
-                .as_slice()
-        };
-        match rhs.ncols() {
-            2 => {
-                let [y0, y1] = columns_mut(out);
-                return self.mul_cols([col(0), col(1)], [y0, y1]);
-            }
-            3 => {
-                let [y0, y1, y2] = columns_mut(out);
-                return self.mul_cols([col(0), col(1), col(2)], [y0, y1, y2]);
-            }
-            _ => {}
-        }
-        for c in 0..rhs.ncols() {
-            let x = rhs
-                .col(c)
-                .try_as_col_major()
-                .expect("contiguous column")
-                .as_slice();
-            let y = out
-                .as_mut()
-                .col_mut(c)
-                .try_as_col_major_mut()
-                .expect("contiguous column")
-                .as_slice_mut();
-            self.mul(x, y);
-        }
-    }
-    fn conj_apply(
-        &self,
-        out: MatMut<'_, f64>,
-        rhs: MatRef<'_, f64>,
-        par: Par,
-        stack: &mut MemStack,
-    ) {
-        self.apply(out, rhs, par, stack)
-    }
-}
-
-/// The K columns of `out` as contiguous slices (K must be its column count).
-fn columns_mut<const K: usize>(out: MatMut<'_, f64>) -> [&mut [f64]; K] {
-    let mut rest = Some(out);
-    std::array::from_fn(|_| {
-        let (head, tail) = rest.take().expect("K columns").split_at_col_mut(1);
-        rest = Some(tail);
-        head.col_mut(0)
-            .try_as_col_major_mut()
-            .expect("contiguous column")
-            .as_slice_mut()
-    })
 }
 
 #[cfg(test)]
