@@ -106,10 +106,10 @@ pub fn pcg(
     for iter in 0..tol.max_iterations {
         mul(&p, &mut q);
         let mut rr = 0.0;
-        for j in 0..k {
+        for (j, &rho_j) in rho.iter().enumerate() {
             let c = cols(j);
             // A column already solved exactly (r = 0) has nothing left to move.
-            if rho[j] == 0.0 {
+            if rho_j == 0.0 {
                 rr += dot(&r[c.clone()], &r[c]);
                 continue;
             }
@@ -120,7 +120,7 @@ pub fn pcg(
                     rel_residual: f64::NAN,
                 });
             }
-            let alpha = rho[j] / pq;
+            let alpha = rho_j / pq;
             rr += step(
                 &mut x[c.clone()],
                 &mut r[c.clone()],
