@@ -158,15 +158,27 @@ fn a_taylor_green_tolerance_must_be_positive() {
     );
 }
 
-/// Where a step builds its operators is one of two names; another is refused by its path.
+/// Where a step builds its operators is one of three names; another is refused by its path.
 #[test]
 fn an_unknown_projection_position_is_refused() {
     refused_by(
         "taylor-green",
         r#"{ "name": "t", "reynolds": 100, "particles": 16, "t_end": 0.1,
-             "solver": { "projection_positions": "midpoint" } }"#,
+             "solver": { "projection_positions": "end" } }"#,
         "solver.projection_positions",
         "unknown variant",
+    );
+}
+
+/// The quadratic fit replaces the corrected operators, so it is refused without them.
+#[test]
+fn a_quadratic_gradient_without_the_kernel_correction_is_refused() {
+    refused_by(
+        "taylor-green",
+        r#"{ "name": "t", "reynolds": 100, "particles": 16, "t_end": 0.1,
+             "solver": { "gradient_consistency": "quadratic", "kernel_correction": false } }"#,
+        "solver.gradient_consistency",
+        "kernel_correction",
     );
 }
 

@@ -2,7 +2,7 @@
 
 use rheo::config::KernelConfig;
 use rheo::engine::driver::equal_steps_to_end;
-use rheo::engine::settings::{ProjectionPositions, SolverSettings};
+use rheo::engine::settings::{MomentCorrection, ProjectionPositions, SolverSettings};
 use rheo::protocols::taylor_green::l1_errors;
 use rheo::scenes::taylor_green;
 use rheo_analysis::fit::exponential_rate;
@@ -91,7 +91,12 @@ fn l1_velocity(positions: ProjectionPositions) -> f64 {
         projection_positions: positions,
         ..SolverSettings::default()
     };
-    let mut sim = taylor_green::simulation(64, 100.0, 1.5, settings);
+    l1_velocity_with(settings, 1.5)
+}
+
+/// L1 velocity error at t = 0.2 (Re 100, 64²) with these settings and h / L0.
+fn l1_velocity_with(settings: SolverSettings, h_over_dx: f64) -> f64 {
+    let mut sim = taylor_green::simulation(64, 100.0, h_over_dx, settings);
     let t_end = 0.2;
     while sim.t() < t_end * (1.0 - 1e-12) {
         let dt = equal_steps_to_end(sim.limits(1.0).min(), t_end - sim.t());
@@ -116,5 +121,38 @@ fn advecting_before_the_projection_halves_the_l1_velocity_error() {
     assert!(
         advected * 1.7 < start,
         "start {start} against advected {advected}"
+    );
+}
+
+/// With the consistent viscous Laplacian at h = 1.3 L0 what is left of the advected scheme's
+/// error is time's: a particle turning at rate Ω (2π in the vortex core) loses (ΩΔt)²/4 of its
+/// speed per step when ∇p acts at x^n + Δt u^n, about 0.1% by t = 0.2 at 64²; with ∇p mapped
+/// to mid-step it is gone, and halving the step leaves the error where it is. Measured (64²,
+/// t = 0.2): advected 0.134%, midpoint 0.034% at the CFL step; the bounds leave 30%.
+#[test]
+fn the_midstep_pressure_removes_the_time_error_of_a_turning_flow() {
+    let consistent = |positions, cfl| SolverSettings {
+        projection_positions: positions,
+        moment_correction: MomentCorrection::Viscous,
+        cfl,
+        ..SolverSettings::default()
+    };
+    let advected = l1_velocity_with(consistent(ProjectionPositions::Advected, 0.05), 1.3);
+    let midpoint = l1_velocity_with(consistent(ProjectionPositions::Midpoint, 0.05), 1.3);
+    let halved = l1_velocity_with(consistent(ProjectionPositions::Midpoint, 0.025), 1.3);
+    println!(
+        "L1 u at t = 0.2, 64², h 1.3: advected {:.4}%, midpoint {:.4}%, midpoint at half the step {:.4}%",
+        100.0 * advected,
+        100.0 * midpoint,
+        100.0 * halved
+    );
+    assert!(midpoint < 4.5e-4, "midpoint {:.4}%", 100.0 * midpoint);
+    assert!(
+        midpoint * 3.0 < advected,
+        "advected {advected} against midpoint {midpoint}"
+    );
+    assert!(
+        (halved / midpoint - 1.0).abs() < 0.3,
+        "midpoint {midpoint} against half the step {halved}"
     );
 }

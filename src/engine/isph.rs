@@ -11,7 +11,10 @@ use super::neighbours::{build_pairs, Pairs};
 use super::operators;
 use super::polymer::PolymerState;
 use super::ppe;
-use super::settings::{MomentCorrection, ProjectionPositions, SolverSettings, ViscousOperator};
+use super::quadratic_gradient;
+use super::settings::{
+    GradientConsistency, MomentCorrection, ProjectionPositions, SolverSettings, ViscousOperator,
+};
 use super::sparse::{Pattern, SymOp};
 use super::timestep::TimestepLimits;
 use nalgebra::SMatrix;
@@ -108,6 +111,8 @@ pub(super) struct Work<const D: usize> {
     pub(super) shift: Vec<Vect<D>>,
     pub(super) grad_u: Vec<SMatrix<f64, D, D>>,
     pub(super) grad_corr: Vec<SMatrix<f64, D, D>>,
+    /// Quadratic-consistent pair gradient weights ψ_ij (with `gradient_consistency: quadratic`).
+    pub(super) psi: Vec<Vect<D>>,
     pub(super) lap_tensor: Vec<SMatrix<f64, D, D>>,
     pub(super) band: Vec<bool>,
     pub(super) normal: Vec<Vect<D>>,
@@ -302,7 +307,8 @@ impl<const D: usize> Simulation<D> {
     pub fn step(&mut self, dt: f64) -> Result<StepReport, Breakdown> {
         let n = self.len();
         let clock = Instant::now();
-        let advected = self.settings.projection_positions == ProjectionPositions::Advected;
+        let positions = self.settings.projection_positions;
+        let advected = positions != ProjectionPositions::Start;
         if advected {
             let domain = self.domain;
             self.pos
@@ -316,6 +322,7 @@ impl<const D: usize> Simulation<D> {
 
         let clock = Instant::now();
         let moments = self.moment_corrected();
+        let quadratic = self.quadratic_gradient();
         let w = &mut self.work;
         // The kernel-gradient correction where a periodic scene's operators or its polymer
         // need it (a free surface's is made with its flags).
@@ -323,6 +330,15 @@ impl<const D: usize> Simulation<D> {
         let kernel_correction = self.settings.kernel_correction;
         if (kernel_correction || moments || self.polymer.is_some()) && !surface_made_it {
             operators::gradient_correction(&w.pairs, self.volume, &mut w.grad_corr);
+        }
+        if quadratic {
+            quadratic_gradient::quadratic_weights(
+                &w.pairs,
+                self.volume,
+                self.kernel.h,
+                &w.grad_corr,
+                &mut w.psi,
+            );
         }
         w.corr.resize(n, 1.0);
         // The moment correction's target operator is renormalised even where the matrix is not.
@@ -373,7 +389,9 @@ impl<const D: usize> Simulation<D> {
         let clock = Instant::now();
         let w = &mut self.work;
         w.div.resize(n, 0.0);
-        if kernel_correction {
+        if quadratic {
+            quadratic_gradient::divergence(&w.pairs, &w.psi, &w.ustar, &mut w.div);
+        } else if kernel_correction {
             operators::corrected_divergence(
                 &w.pairs,
                 self.volume,
@@ -427,7 +445,15 @@ impl<const D: usize> Simulation<D> {
 
         let clock = Instant::now();
         w.grad_p.resize(n, Vect::<D>::zeros());
-        if kernel_correction || surface_made_it {
+        if quadratic {
+            quadratic_gradient::gradient(
+                &w.pairs,
+                &w.psi,
+                self.fluid.density,
+                &self.pressure,
+                &mut w.grad_p,
+            );
+        } else if kernel_correction || surface_made_it {
             operators::corrected_pressure_gradient(
                 &w.pairs,
                 self.volume,
@@ -446,6 +472,10 @@ impl<const D: usize> Simulation<D> {
                 &mut w.grad_p,
             );
         }
+        if positions == ProjectionPositions::Midpoint {
+            self.pressure_at_midstep(dt, quadratic, kernel_correction || surface_made_it);
+        }
+        let w = &mut self.work;
         // u^{n+1} = u* − Δt ∇p/ρ, kept in ustar.
         w.ustar
             .par_iter_mut()
@@ -455,7 +485,7 @@ impl<const D: usize> Simulation<D> {
             p.end(&w.pairs, self.volume, &w.grad_corr, &w.ustar, dt);
         }
 
-        self.shift(dt, kernel_correction);
+        self.shift(dt, kernel_correction, quadratic);
         let w = &self.work;
         let domain = self.domain;
         let max_disp = self
@@ -493,6 +523,40 @@ impl<const D: usize> Simulation<D> {
             max_displacement: max_disp,
             surface_particles: self.surface.iter().filter(|&&s| s).count(),
         })
+    }
+
+    /// Map `work.grad_p`, the pressure gradient on the configuration x* = x^n + Δt u^n the
+    /// pairs describe, to the mid-step one X = x* − Δt u^n/2: ∇_X p = (∂x*/∂X)ᵀ ∇p =
+    /// (I + Δt/2 ∇u^n)ᵀ ∇p to O(Δt²), with ∇u^n taken on x* (`work.grad_u` is free here).
+    fn pressure_at_midstep(&mut self, dt: f64, quadratic: bool, corrected: bool) {
+        let n = self.len();
+        let w = &mut self.work;
+        w.grad_u.resize(n, SMatrix::zeros());
+        if quadratic {
+            quadratic_gradient::velocity_gradient(&w.pairs, &w.psi, &self.vel, &mut w.grad_u);
+        } else if corrected {
+            operators::corrected_velocity_gradient(
+                &w.pairs,
+                self.volume,
+                &w.grad_corr,
+                &self.vel,
+                &mut w.grad_u,
+            );
+        } else {
+            operators::velocity_gradient(&w.pairs, self.volume, &self.vel, &mut w.grad_u);
+        }
+        let half = 0.5 * dt;
+        w.grad_p
+            .par_iter_mut()
+            .zip(&w.grad_u)
+            .for_each(|(g, gu)| *g += gu.transpose() * *g * half);
+    }
+
+    /// Whether the corrected operators are the quadratic fit's (asked for, with the kernel
+    /// correction validation requires).
+    pub(super) fn quadratic_gradient(&self) -> bool {
+        self.settings.kernel_correction
+            && self.settings.gradient_consistency == GradientConsistency::Quadratic
     }
 
     /// Whether the viscous term takes the consistent Laplacian's deferred correction: asked

@@ -19,6 +19,7 @@ pub mod operators;
 pub mod polymer;
 pub mod ppe;
 mod predictor;
+pub mod quadratic_gradient;
 pub mod settings;
 pub mod shifting;
 pub mod sparse;

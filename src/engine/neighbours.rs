@@ -152,7 +152,7 @@ impl<const D: usize> CellList<D> {
 }
 
 /// Split `data` into consecutive mutable slices at `offsets` (offsets[0] = 0, last = len).
-pub(super) fn split_at_offsets<'a, T>(
+pub(crate) fn split_at_offsets<'a, T>(
     mut data: &'a mut [T],
     offsets: &[usize],
 ) -> Vec<&'a mut [T]> {

@@ -7,6 +7,7 @@ use super::domain::Vect;
 use super::isph::Simulation;
 use super::linear_solve::{self, SolveStats, Tolerance};
 use super::operators;
+use super::quadratic_gradient;
 use super::settings::{ViscousIntegration, ViscousOperator};
 use super::sparse::SymOp;
 use nalgebra::SMatrix;
@@ -19,6 +20,7 @@ impl<const D: usize> Simulation<D> {
     pub(super) fn predict(&mut self, dt: f64, nu: f64) -> Result<usize, Breakdown> {
         let n = self.len();
         let moments = self.moment_corrected();
+        let quadratic = self.quadratic_gradient();
         let w = &mut self.work;
         let op = SymOp {
             pattern: &w.pattern,
@@ -55,13 +57,17 @@ impl<const D: usize> Simulation<D> {
             // projection).
             w.grad_u.resize(n, SMatrix::zeros());
             w.grad_p.resize(n, Vect::<D>::zeros());
-            operators::corrected_velocity_gradient(
-                &w.pairs,
-                self.volume,
-                &w.grad_corr,
-                &self.vel,
-                &mut w.grad_u,
-            );
+            if quadratic {
+                quadratic_gradient::velocity_gradient(&w.pairs, &w.psi, &self.vel, &mut w.grad_u);
+            } else {
+                operators::corrected_velocity_gradient(
+                    &w.pairs,
+                    self.volume,
+                    &w.grad_corr,
+                    &self.vel,
+                    &mut w.grad_u,
+                );
+            }
             consistent_laplacian::laplacian_moment_defect(
                 &w.pairs,
                 self.volume,

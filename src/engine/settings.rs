@@ -53,6 +53,9 @@ pub enum MomentCorrection {
     /// quadratic field on any arrangement), its difference from the symmetric matrix taken
     /// explicitly at u^n (the matrix stays symmetric, so CG still applies).
     Viscous,
+    /// `viscous` in periodic scenes with the Laplacian form, `off` with a free surface (whose
+    /// truncated supports it was not measured on) or the central form.
+    Auto,
 }
 
 /// Where a step builds its operators (pairs, PPE, viscous matrix, shifting).
@@ -65,6 +68,22 @@ pub enum ProjectionPositions {
     /// At x* = x^n + Δt u^n (advected first, as Lind et al. 2012 do): the particles then end at
     /// x* + Δt(u^{n+1} − u^n)/2, O(Δt² a) from where u^{n+1} is divergence-free.
     Advected,
+    /// As `advected`, with the pressure acceleration taken at the mid-step configuration
+    /// x* − Δt u^n/2: ∇p is mapped by (I + Δt/2 ∇u^n)ᵀ. A particle turning at rate Ω loses
+    /// (ΩΔt)²/4 of its speed per step when ∇p acts at x*; at mid-step the map is area-preserving.
+    Midpoint,
+}
+
+/// Which fields the corrected gradient, divergence and velocity gradient reproduce exactly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientConsistency {
+    /// Linear fields: the kernel-gradient correction L_i; on a disordered arrangement a
+    /// quadratic field's gradient is off by O(h |∇∇f|) (the second moments do not vanish).
+    Linear,
+    /// Quadratic fields: weighted least squares over each particle's neighbours
+    /// (`quadratic_gradient`), the linear correction where that fit is ill-conditioned.
+    Quadratic,
 }
 
 /// Fickian particle shifting (Lind et al. 2012).
@@ -112,6 +131,9 @@ pub struct SolverSettings {
     /// fields on any particle arrangement (a free surface's pressure gradient is also corrected
     /// by `free_surface.corrected_gradient`).
     pub kernel_correction: bool,
+    /// Which fields the corrected operators reproduce exactly (`quadratic` needs
+    /// `kernel_correction`; a polymer's stress divergence keeps the linear correction).
+    pub gradient_consistency: GradientConsistency,
     /// The viscous Laplacian's deferred moment correction (the Laplacian form only).
     pub moment_correction: MomentCorrection,
     /// Where each step builds its operators: `start` (x^n) or `advected` (x^n + Δt u^n).
@@ -157,6 +179,13 @@ impl SolverSettings {
                 I::Implicit
             };
         }
+        if s.moment_correction == MomentCorrection::Auto {
+            s.moment_correction = if !free_surface && s.viscous_operator == O::Laplacian {
+                MomentCorrection::Viscous
+            } else {
+                MomentCorrection::Off
+            };
+        }
         s
     }
 }
@@ -172,6 +201,7 @@ impl Default for SolverSettings {
             pressure_gradient: GradientForm::Difference,
             laplacian_correction: true,
             kernel_correction: true,
+            gradient_consistency: GradientConsistency::Linear,
             moment_correction: MomentCorrection::Off,
             projection_positions: ProjectionPositions::Start,
             eta2_over_h2: 0.01,

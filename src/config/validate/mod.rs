@@ -7,7 +7,7 @@ use super::{
     memory, AmplitudeSpec, FluidConfig, KernelConfig, OmegaRange, OmegaSpec, SaosExperiment,
 };
 use crate::engine::settings::{
-    MomentCorrection, SolverSettings, ViscousIntegration, ViscousOperator,
+    GradientConsistency, MomentCorrection, SolverSettings, ViscousIntegration, ViscousOperator,
 };
 
 mod droplet;
@@ -67,6 +67,12 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
         return refuse(
             "solver.viscous_operator",
             "\"central\" is integrated explicitly only: set solver.viscous_integration to \"explicit\" or \"auto\"",
+        );
+    }
+    if s.gradient_consistency == GradientConsistency::Quadratic && !s.kernel_correction {
+        return refuse(
+            "solver.gradient_consistency",
+            "\"quadratic\" replaces the kernel-gradient correction's operators: set solver.kernel_correction to true or the consistency to \"linear\"",
         );
     }
     moment_correction(s, false)?;

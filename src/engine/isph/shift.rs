@@ -4,6 +4,7 @@
 use super::Simulation;
 use crate::engine::domain::Vect;
 use crate::engine::operators;
+use crate::engine::quadratic_gradient;
 use crate::engine::shifting::{shift_vectors, ShiftInput, SurfaceBand};
 use nalgebra::SMatrix;
 use rayon::prelude::*;
@@ -11,7 +12,7 @@ use rayon::prelude::*;
 impl<const D: usize> Simulation<D> {
     /// Fill `work.shift` (length) for a step of `dt` (time) and correct `work.ustar` to the
     /// shifted positions; zero shifts when shifting is off.
-    pub(super) fn shift(&mut self, dt: f64, kernel_correction: bool) {
+    pub(super) fn shift(&mut self, dt: f64, kernel_correction: bool, quadratic: bool) {
         let n = self.len();
         let w = &mut self.work;
         w.shift.clear();
@@ -32,7 +33,9 @@ impl<const D: usize> Simulation<D> {
             };
             shift_vectors(&input, &mut w.shift);
             w.grad_u.resize(n, SMatrix::zeros());
-            if kernel_correction {
+            if quadratic {
+                quadratic_gradient::velocity_gradient(&w.pairs, &w.psi, &w.ustar, &mut w.grad_u);
+            } else if kernel_correction {
                 operators::corrected_velocity_gradient(
                     &w.pairs,
                     self.volume,
