@@ -106,8 +106,9 @@ fn l1_velocity_with(settings: SolverSettings, h_over_dx: f64) -> f64 {
 }
 
 /// Built at x^n, u^{n+1} is divergence-free where the particles were, a step of travel from
-/// where they end; built at x^n + Δt u^n, it is O(Δt²) from there. Measured: 0.335% and 0.168%;
-/// the bounds leave 20% for round-off of the disorder and fail if the gain falls below 1.7×.
+/// where they end; built at x^n + Δt u^n, it is O(Δt²) from there. Measured with the consistent
+/// viscous Laplacian (the default): 0.351% and 0.147% (0.335% and 0.168% with the symmetric
+/// one); the bounds leave 35% for round-off of the disorder and fail if the gain falls below 1.7×.
 #[test]
 fn advecting_before_the_projection_halves_the_l1_velocity_error() {
     let start = l1_velocity(ProjectionPositions::Start);
