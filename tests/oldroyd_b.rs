@@ -319,9 +319,11 @@ fn a_three_dimensional_sweep_point() {
 /// Oldroyd-B shear stress is exactly linear in this unidirectional flow (τ_yy stays 0, so τ_xy
 /// obeys a linear equation), as a Newtonian fluid's is: at strain amplitude about 1 every
 /// third harmonic is numerical, and Oldroyd-B's stays at the level of a Newtonian fluid of the
-/// same zero-shear viscosity (measured 1.2e-3 and 5.3e-4). The Newtonian level is the
-/// symmetric viscous matrix's, whose error grows as the lattice shears: with the consistent
-/// Laplacian (`solver.moment_correction`) it falls to 1.0e-5.
+/// same zero-shear viscosity under the symmetric viscous matrix, whose error grows as the
+/// lattice shears (measured 9.8e-4 against 5.3e-4; 1.2e-3 with the symmetric matrix in the
+/// Oldroyd-B fluid too). The consistent Laplacian (`solver.moment_correction`, which `auto`
+/// takes in this periodic box) removes the Newtonian part (1.0e-5), so what Oldroyd-B keeps is
+/// its polymer's discretisation.
 #[test]
 fn large_strain_keeps_the_newtonian_harmonic_level() {
     let base = |fluid: &str, a: f64| {
@@ -335,14 +337,14 @@ fn large_strain_keeps_the_newtonian_harmonic_level() {
         r#"{ "density": 1.0, "viscosity": 0.1, "polymer": { "viscosity": 0.4, "relaxation_time": 0.25 } }"#,
         6.0,
     );
-    let newtonian = base(r#"{ "density": 1.0, "viscosity": 0.5 }"#, 6.0);
-    let consistent = newtonian.replace(
+    let consistent = base(r#"{ "density": 1.0, "viscosity": 0.5 }"#, 6.0);
+    let symmetric = consistent.replace(
         r#""saos":"#,
-        r#""solver": { "moment_correction": "viscous" }, "saos":"#,
+        r#""solver": { "moment_correction": "off" }, "saos":"#,
     );
     // Three independent runs side by side: a 32² box keeps one core busy at most.
     let [(_a, ob, _), (_b, nw, _), (_c, nc, _)] = std::thread::scope(|s| {
-        [&polymer, &newtonian, &consistent]
+        [&polymer, &symmetric, &consistent]
             .map(|text| s.spawn(move || sweep(text)))
             .map(|run| run.join().expect("sweep thread"))
     });

@@ -93,7 +93,9 @@ fn potential(law: &Pif, r: f64) -> f64 {
 #[test]
 fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
     use rheo::engine::isph::{Fluid, Simulation, SimulationBuilder};
-    use rheo::engine::settings::{GradientForm, MomentCorrection, SolverSettings};
+    use rheo::engine::settings::{
+        GradientForm, MomentCorrection, ProjectionPositions, SolverSettings,
+    };
     let c = common::cloud::<2>(24, 1.5, 0.01, 0.01);
     let mut s = SolverSettings {
         pressure_gradient: GradientForm::SymmetricProduct,
@@ -107,8 +109,12 @@ fn pif_fluid_released_at_rest_only_loses_mechanical_energy() {
     s.kernel_correction = false;
     // Likewise the consistent viscous Laplacian's deferred defect (measured |P| = 3.4e-7
     // against M u_rms = 1.1e-4 after 50 steps): the symmetric matrix conserves momentum.
-    // (Off is the default; said here so the test keeps its meaning if that changes.)
+    // (Said here so the test keeps its meaning whatever the default.)
     s.moment_correction = MomentCorrection::Off;
+    // And the mid-step pressure (the default): each particle's ∇p is mapped by its own
+    // (I + Δt/2 ∇u)ᵀ, so the pair terms no longer cancel (measured |P| = 8.7e-11 against
+    // M u_rms = 6.4e-5 after 250 steps); at x* the projection gradient is antisymmetric.
+    s.projection_positions = ProjectionPositions::Advected;
     let law = Pif {
         strength: 1e-3,
         range: 2.0 * c.kernel.h * 0.999,
