@@ -17,12 +17,14 @@ use super::settings::{
 };
 use super::sparse::{Pattern, SymOp};
 use super::timestep::TimestepLimits;
+use derivatives::{Consistency, Derivatives};
 use nalgebra::SMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 mod builder;
+pub(super) mod derivatives;
 mod forces;
 mod observables;
 mod shift;
@@ -389,19 +391,14 @@ impl<const D: usize> Simulation<D> {
         let clock = Instant::now();
         let w = &mut self.work;
         w.div.resize(n, 0.0);
-        if quadratic {
-            quadratic_gradient::divergence(&w.pairs, &w.psi, &w.ustar, &mut w.div);
-        } else if kernel_correction {
-            operators::corrected_divergence(
-                &w.pairs,
-                self.volume,
-                &w.grad_corr,
-                &w.ustar,
-                &mut w.div,
-            );
-        } else {
-            operators::divergence(&w.pairs, self.volume, &w.ustar, &mut w.div);
+        Derivatives {
+            consistency: Consistency::of(quadratic, kernel_correction),
+            pairs: &w.pairs,
+            volume: self.volume,
+            grad_corr: &w.grad_corr,
+            psi: &w.psi,
         }
+        .divergence(&w.ustar, &mut w.div);
         // −∇²p = −ρ ∇·u*/Δt.
         let scale = -self.fluid.density / dt;
         w.rhs.clear();
@@ -445,35 +442,23 @@ impl<const D: usize> Simulation<D> {
 
         let clock = Instant::now();
         w.grad_p.resize(n, Vect::<D>::zeros());
-        if quadratic {
-            quadratic_gradient::gradient(
-                &w.pairs,
-                &w.psi,
-                self.fluid.density,
-                &self.pressure,
-                &mut w.grad_p,
-            );
-        } else if kernel_correction || surface_made_it {
-            operators::corrected_pressure_gradient(
-                &w.pairs,
-                self.volume,
-                self.fluid.density,
-                &w.grad_corr,
-                &self.pressure,
-                &mut w.grad_p,
-            );
-        } else {
-            operators::pressure_gradient(
-                &w.pairs,
-                self.volume,
-                self.fluid.density,
-                self.settings.pressure_gradient,
-                &self.pressure,
-                &mut w.grad_p,
-            );
+        // The projection's gradient is corrected wherever the free surface made the matrices.
+        let projection = Consistency::of(quadratic, kernel_correction || surface_made_it);
+        Derivatives {
+            consistency: projection,
+            pairs: &w.pairs,
+            volume: self.volume,
+            grad_corr: &w.grad_corr,
+            psi: &w.psi,
         }
+        .pressure_gradient(
+            self.fluid.density,
+            self.settings.pressure_gradient,
+            &self.pressure,
+            &mut w.grad_p,
+        );
         if positions == ProjectionPositions::Midpoint {
-            self.pressure_at_midstep(dt, quadratic, kernel_correction || surface_made_it);
+            self.pressure_at_midstep(dt, projection);
         }
         let w = &mut self.work;
         // u^{n+1} = u* − Δt ∇p/ρ, kept in ustar.
@@ -528,23 +513,18 @@ impl<const D: usize> Simulation<D> {
     /// Map `work.grad_p`, the pressure gradient on the configuration x* = x^n + Δt u^n the
     /// pairs describe, to the mid-step one X = x* − Δt u^n/2: ∇_X p = (∂x*/∂X)ᵀ ∇p =
     /// (I + Δt/2 ∇u^n)ᵀ ∇p to O(Δt²), with ∇u^n taken on x* (`work.grad_u` is free here).
-    fn pressure_at_midstep(&mut self, dt: f64, quadratic: bool, corrected: bool) {
+    fn pressure_at_midstep(&mut self, dt: f64, consistency: Consistency) {
         let n = self.len();
         let w = &mut self.work;
         w.grad_u.resize(n, SMatrix::zeros());
-        if quadratic {
-            quadratic_gradient::velocity_gradient(&w.pairs, &w.psi, &self.vel, &mut w.grad_u);
-        } else if corrected {
-            operators::corrected_velocity_gradient(
-                &w.pairs,
-                self.volume,
-                &w.grad_corr,
-                &self.vel,
-                &mut w.grad_u,
-            );
-        } else {
-            operators::velocity_gradient(&w.pairs, self.volume, &self.vel, &mut w.grad_u);
+        Derivatives {
+            consistency,
+            pairs: &w.pairs,
+            volume: self.volume,
+            grad_corr: &w.grad_corr,
+            psi: &w.psi,
         }
+        .velocity_gradient(&self.vel, &mut w.grad_u);
         let half = 0.5 * dt;
         w.grad_p
             .par_iter_mut()

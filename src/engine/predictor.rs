@@ -4,10 +4,10 @@
 use super::breakdown::Breakdown;
 use super::consistent_laplacian;
 use super::domain::Vect;
+use super::isph::derivatives::{Consistency, Derivatives};
 use super::isph::Simulation;
 use super::linear_solve::{self, SolveStats, Tolerance};
 use super::operators;
-use super::quadratic_gradient;
 use super::settings::{ViscousIntegration, ViscousOperator};
 use super::sparse::SymOp;
 use nalgebra::SMatrix;
@@ -57,17 +57,15 @@ impl<const D: usize> Simulation<D> {
             // projection).
             w.grad_u.resize(n, SMatrix::zeros());
             w.grad_p.resize(n, Vect::<D>::zeros());
-            if quadratic {
-                quadratic_gradient::velocity_gradient(&w.pairs, &w.psi, &self.vel, &mut w.grad_u);
-            } else {
-                operators::corrected_velocity_gradient(
-                    &w.pairs,
-                    self.volume,
-                    &w.grad_corr,
-                    &self.vel,
-                    &mut w.grad_u,
-                );
+            // The moments need the corrections built, so the raw sums are not a choice here.
+            Derivatives {
+                consistency: Consistency::of(quadratic, true),
+                pairs: &w.pairs,
+                volume: self.volume,
+                grad_corr: &w.grad_corr,
+                psi: &w.psi,
             }
+            .velocity_gradient(&self.vel, &mut w.grad_u);
             consistent_laplacian::laplacian_moment_defect(
                 &w.pairs,
                 self.volume,

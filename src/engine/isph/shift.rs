@@ -1,10 +1,9 @@
 //! Particle shifting after the projection: the shift vectors and the first-order Taylor
 //! correction of the velocity carried to the shifted position.
 
+use super::derivatives::{Consistency, Derivatives};
 use super::Simulation;
 use crate::engine::domain::Vect;
-use crate::engine::operators;
-use crate::engine::quadratic_gradient;
 use crate::engine::shifting::{shift_vectors, ShiftInput, SurfaceBand};
 use nalgebra::SMatrix;
 use rayon::prelude::*;
@@ -33,19 +32,14 @@ impl<const D: usize> Simulation<D> {
             };
             shift_vectors(&input, &mut w.shift);
             w.grad_u.resize(n, SMatrix::zeros());
-            if quadratic {
-                quadratic_gradient::velocity_gradient(&w.pairs, &w.psi, &w.ustar, &mut w.grad_u);
-            } else if kernel_correction {
-                operators::corrected_velocity_gradient(
-                    &w.pairs,
-                    self.volume,
-                    &w.grad_corr,
-                    &w.ustar,
-                    &mut w.grad_u,
-                );
-            } else {
-                operators::velocity_gradient(&w.pairs, self.volume, &w.ustar, &mut w.grad_u);
+            Derivatives {
+                consistency: Consistency::of(quadratic, kernel_correction),
+                pairs: &w.pairs,
+                volume: self.volume,
+                grad_corr: &w.grad_corr,
+                psi: &w.psi,
             }
+            .velocity_gradient(&w.ustar, &mut w.grad_u);
             // First-order Taylor correction of the velocity carried to the shifted position.
             w.ustar
                 .par_iter_mut()
