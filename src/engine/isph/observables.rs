@@ -17,9 +17,11 @@ impl<const D: usize> Simulation<D> {
 
     /// Kinetic energy per unit mass summed over particles, Σ ½|u|² V ρ0 (energy).
     pub fn kinetic_energy(&self) -> f64 {
+        // In particle order on one thread: rayon's sum splits the work differently from run
+        // to run, and the last digit of the energy series moved with it; O(N) once a sample.
         0.5 * self.fluid.density
             * self.volume
-            * self.vel.par_iter().map(|u| u.norm_squared()).sum::<f64>()
+            * self.vel.iter().map(|u| u.norm_squared()).sum::<f64>()
     }
 
     /// Mean pair-force virial pressure (pressure) of the particles `select` picks, from the
