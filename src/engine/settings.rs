@@ -72,6 +72,10 @@ pub enum ProjectionPositions {
     /// x* − Δt u^n/2: ∇p is mapped by (I + Δt/2 ∇u^n)ᵀ. A particle turning at rate Ω loses
     /// (ΩΔt)²/4 of its speed per step when ∇p acts at x*; at mid-step the map is area-preserving.
     Midpoint,
+    /// `midpoint` in periodic scenes, `start` with a free surface: a drop's errors are set by its
+    /// surface, and the mid-step map moved the four validated drops' damping by about +0.5 point
+    /// of rate each (two errors larger, the Adami drop's period out of its ±1%; README, Droplets).
+    Auto,
 }
 
 /// Which fields the corrected gradient, divergence and velocity gradient reproduce exactly.
@@ -179,6 +183,13 @@ impl SolverSettings {
                 I::Implicit
             };
         }
+        if s.projection_positions == ProjectionPositions::Auto {
+            s.projection_positions = if free_surface {
+                ProjectionPositions::Start
+            } else {
+                ProjectionPositions::Midpoint
+            };
+        }
         if s.moment_correction == MomentCorrection::Auto {
             s.moment_correction = if !free_surface && s.viscous_operator == O::Laplacian {
                 MomentCorrection::Viscous
@@ -203,7 +214,7 @@ impl Default for SolverSettings {
             kernel_correction: true,
             gradient_consistency: GradientConsistency::Linear,
             moment_correction: MomentCorrection::Auto,
-            projection_positions: ProjectionPositions::Midpoint,
+            projection_positions: ProjectionPositions::Auto,
             eta2_over_h2: 0.01,
             viscous_integration: ViscousIntegration::Auto,
             viscous_operator: ViscousOperator::Auto,
@@ -214,5 +225,29 @@ impl Default for SolverSettings {
             capillary_factor: 0.1,
             dt: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn auto_choices_follow_the_scene() {
+        let periodic = SolverSettings::default().resolved(false);
+        assert_eq!(periodic.projection_positions, ProjectionPositions::Midpoint);
+        assert_eq!(periodic.moment_correction, MomentCorrection::Viscous);
+        assert_eq!(periodic.viscous_operator, ViscousOperator::Laplacian);
+        let drop = SolverSettings::default().resolved(true);
+        assert_eq!(drop.projection_positions, ProjectionPositions::Start);
+        assert_eq!(drop.moment_correction, MomentCorrection::Off);
+        assert_eq!(drop.viscous_operator, ViscousOperator::Central);
+        // An explicit choice is kept whatever the scene.
+        let mut s = SolverSettings::default();
+        s.projection_positions = ProjectionPositions::Midpoint;
+        assert_eq!(
+            s.resolved(true).projection_positions,
+            ProjectionPositions::Midpoint
+        );
     }
 }
