@@ -53,8 +53,10 @@ pub enum MomentCorrection {
     /// quadratic field on any arrangement), its difference from the symmetric matrix taken
     /// explicitly at u^n (the matrix stays symmetric, so CG still applies).
     Viscous,
-    /// `viscous` in periodic scenes with the Laplacian form, `off` with a free surface (whose
-    /// truncated supports it was not measured on) or the central form.
+    /// `viscous` in periodic scenes with the Laplacian form and the kernel correction, `off`
+    /// with a free surface (whose truncated supports it was not measured on), the central form,
+    /// or raw gradients: beside raw divergence and ∇p the consistent viscous term ran away on
+    /// the unshifted Taylor–Green ladder (N = 28–80, t ≈ 0.17) where the symmetric one stalls.
     Auto,
 }
 
@@ -191,11 +193,12 @@ impl SolverSettings {
             };
         }
         if s.moment_correction == MomentCorrection::Auto {
-            s.moment_correction = if !free_surface && s.viscous_operator == O::Laplacian {
-                MomentCorrection::Viscous
-            } else {
-                MomentCorrection::Off
-            };
+            s.moment_correction =
+                if !free_surface && s.viscous_operator == O::Laplacian && s.kernel_correction {
+                    MomentCorrection::Viscous
+                } else {
+                    MomentCorrection::Off
+                };
         }
         s
     }
@@ -242,6 +245,9 @@ mod tests {
         assert_eq!(drop.projection_positions, ProjectionPositions::Start);
         assert_eq!(drop.moment_correction, MomentCorrection::Off);
         assert_eq!(drop.viscous_operator, ViscousOperator::Central);
+        let mut raw = SolverSettings::default();
+        raw.kernel_correction = false;
+        assert_eq!(raw.resolved(false).moment_correction, MomentCorrection::Off);
         // An explicit choice is kept whatever the scene.
         let mut s = SolverSettings::default();
         s.projection_positions = ProjectionPositions::Midpoint;
