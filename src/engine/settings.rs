@@ -245,12 +245,16 @@ mod tests {
         assert_eq!(drop.projection_positions, ProjectionPositions::Start);
         assert_eq!(drop.moment_correction, MomentCorrection::Off);
         assert_eq!(drop.viscous_operator, ViscousOperator::Central);
-        let mut raw = SolverSettings::default();
-        raw.kernel_correction = false;
+        let raw = SolverSettings {
+            kernel_correction: false,
+            ..Default::default()
+        };
         assert_eq!(raw.resolved(false).moment_correction, MomentCorrection::Off);
         // An explicit choice is kept whatever the scene.
-        let mut s = SolverSettings::default();
-        s.projection_positions = ProjectionPositions::Midpoint;
+        let s = SolverSettings {
+            projection_positions: ProjectionPositions::Midpoint,
+            ..Default::default()
+        };
         assert_eq!(
             s.resolved(true).projection_positions,
             ProjectionPositions::Midpoint
