@@ -213,6 +213,32 @@ fn step_halving_without_a_fixed_step_is_refused() {
     );
 }
 
+/// The incremental projection was measured in periodic boxes only: a drop or a film asking
+/// for it is refused by name.
+#[test]
+fn the_incremental_projection_with_a_free_surface_is_refused() {
+    refused_by(
+        "oscillate",
+        &DROP.replace(
+            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 }"#,
+            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 },
+  "solver": { "incremental_projection": true }"#,
+        ),
+        "solver.incremental_projection",
+        "without a free surface",
+    );
+    refused_by(
+        "film",
+        r#"{ "name": "f", "dimension": 2, "fluid": { "density": 1.0, "viscosity": 0.05,
+  "pif": { "strength": 0.03, "range": 0.06, "ratio": 3 } },
+  "film": { "spacing": 0.03125, "thickness": [0.5], "width": [0.25] },
+  "settle": { "duration": 1.0, "average_fraction": 0.5, "samples": 64 },
+  "solver": { "incremental_projection": true } }"#,
+        "solver.incremental_projection",
+        "without a free surface",
+    );
+}
+
 /// The quadratic fit replaces the corrected operators, so it is refused without them.
 #[test]
 fn a_quadratic_gradient_without_the_kernel_correction_is_refused() {

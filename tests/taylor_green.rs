@@ -273,35 +273,59 @@ fn step_halving_pair(t_end: f64, steps: usize, solver: serde_json::Value) -> (f6
 /// to 2e-3 at 48², unshifted, one PPE solve is first order (the projection's residual
 /// divergence; order 1.01 measured) and three sweeps nearly second (1.86 measured: the 2.5% of
 /// the residual that D·G does not reach is a first-order remainder, which takes over at smaller
-/// steps and coarser lattices, 1.33 from 2e-3 to 1e-3 here; README, "Projection sweeps").
+/// steps and coarser lattices, 1.33 from 2e-3 to 1e-3 here; README, "Projection sweeps"). The
+/// incremental projection's one solve leaves a residual O(Δt²): 1.89 measured.
 #[test]
 fn step_halving_measures_the_time_order() {
     let order = |(coarse, fine): (f64, f64)| (coarse / fine).log2();
     let unshifted = |sweeps: usize| serde_json::json!({ "projection_sweeps": sweeps, "shifting": { "enabled": false } });
     let one = order(step_halving_pair(0.1, 25, unshifted(0)));
     let swept = order(step_halving_pair(0.1, 25, unshifted(3)));
-    println!("orders from Δt = 4e-3 to 2e-3: one solve {one:.3}, three sweeps {swept:.3}");
+    let mut incremental = unshifted(0);
+    incremental["incremental_projection"] = serde_json::json!(true);
+    let incremental = order(step_halving_pair(0.1, 25, incremental));
+    println!("orders from Δt = 4e-3 to 2e-3: one solve {one:.3}, three sweeps {swept:.3}, incremental {incremental:.3}");
     assert!((0.9..1.1).contains(&one), "one solve: order {one}");
     assert!((1.7..2.1).contains(&swept), "three sweeps: order {swept}");
+    assert!(
+        (1.7..2.1).contains(&incremental),
+        "incremental: order {incremental}"
+    );
 }
 
-/// Shifted (default shifting, three sweeps, 48², t = 0.05, Δt = 2e-3 to 1e-3) the stepped run
-/// is first order: the shift after each step is a Lie splitting, half a shift ahead of the
-/// Strang state (measured 7.92e-5 → 3.94e-5, order 1.01). Ending half a shift back
-/// (`splitting: strang`) takes that offset away: 1.31e-5 → 4.55e-6, six times smaller and of
-/// order 1.52 (the sweeps' first-order remainder at 48², as above; 1.71 at 100², README).
+/// Shifted (default shifting, 48², t = 0.05, Δt = 2e-3 to 1e-3) the stepped run is first
+/// order: the shift after each step is a Lie splitting, half a shift ahead of the Strang state.
+/// Ending half a shift back (`splitting: strang`) takes that offset away. Measured with three
+/// sweeps: lie 7.92e-5 → 3.94e-5 (order 1.01), strang 1.31e-5 → 4.54e-6 (1.52: the sweeps'
+/// first-order remainder at 48²; 1.71 at 100², README); with the incremental projection's one
+/// solve: lie 7.57e-5 → 3.85e-5 (0.98), strang 1.57e-5 → 5.33e-6 (1.56).
 #[test]
 fn ending_half_a_shift_back_removes_the_splitting_offset() {
-    let shifted = |splitting: &str| serde_json::json!({ "projection_sweeps": 3, "shifting": { "splitting": splitting } });
-    let lie = step_halving_pair(0.05, 25, shifted("lie"));
-    let strang = step_halving_pair(0.05, 25, shifted("strang"));
     let order = |(coarse, fine): (f64, f64)| (coarse / fine).log2();
-    let (p_lie, p_strang) = (order(lie), order(strang));
-    println!("orders: lie {p_lie:.3}, strang {p_strang:.3}");
-    assert!((0.9..1.1).contains(&p_lie), "lie: order {p_lie}");
-    assert!(p_strang > 1.35, "strang: order {p_strang}");
-    assert!(
-        strang.0 < 0.25 * lie.0,
-        "strang {strang:?} against lie {lie:?}"
-    );
+    let projections = [
+        (
+            "three sweeps",
+            serde_json::json!({ "projection_sweeps": 3 }),
+        ),
+        (
+            "incremental",
+            serde_json::json!({ "incremental_projection": true }),
+        ),
+    ];
+    for (label, solver) in projections {
+        let shifted = |splitting: &str| {
+            let mut s = solver.clone();
+            s["shifting"] = serde_json::json!({ "splitting": splitting });
+            step_halving_pair(0.05, 25, s)
+        };
+        let (lie, strang) = (shifted("lie"), shifted("strang"));
+        let (p_lie, p_strang) = (order(lie), order(strang));
+        println!("{label}: orders lie {p_lie:.3}, strang {p_strang:.3}");
+        assert!((0.9..1.1).contains(&p_lie), "{label}, lie: order {p_lie}");
+        assert!(p_strang > 1.35, "{label}, strang: order {p_strang}");
+        assert!(
+            strang.0 < 0.25 * lie.0,
+            "{label}: strang {strang:?} against lie {lie:?}"
+        );
+    }
 }

@@ -26,6 +26,7 @@ use std::time::Instant;
 mod builder;
 pub(super) mod derivatives;
 mod forces;
+mod increment;
 mod observables;
 mod shift;
 mod sweeps;
@@ -407,9 +408,17 @@ impl<const D: usize> Simulation<D> {
         let scale = -self.fluid.density / dt;
         w.rhs.clear();
         w.rhs.extend(w.div.iter().map(|d| d * scale));
+        // The projection's gradient is corrected wherever the free surface made the matrices.
+        let projection = Consistency::of(quadratic, kernel_correction || surface_made_it);
+        let divergence = Consistency::of(quadratic, kernel_correction);
+        if self.settings.incremental_projection {
+            let midpoint = positions == ProjectionPositions::Midpoint;
+            self.add_pressure_increment_defect(dt, divergence, projection, midpoint);
+        }
         t_asm += clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
+        let w = &mut self.work;
         let op = SymOp {
             pattern: &w.pattern,
             val: &w.neg_lap,
@@ -432,11 +441,8 @@ impl<const D: usize> Simulation<D> {
             t: self.t,
             reason: e.reason,
         })?;
-        // The projection's gradient is corrected wherever the free surface made the matrices.
-        let projection = Consistency::of(quadratic, kernel_correction || surface_made_it);
         let mut ppe_iterations = stats.iterations;
         if self.settings.projection_sweeps > 0 {
-            let divergence = Consistency::of(quadratic, kernel_correction);
             ppe_iterations += self.projection_sweeps(dt, divergence, projection)?;
         }
         let t_solve = clock.elapsed().as_secs_f64();
@@ -452,7 +458,11 @@ impl<const D: usize> Simulation<D> {
                 &mut w.grad_p,
             );
         if positions == ProjectionPositions::Midpoint {
-            self.pressure_at_midstep(dt, projection);
+            // The incremental projection's defect already took ∇u^n on these pairs.
+            if !self.settings.incremental_projection {
+                self.midstep_velocity_gradient(projection);
+            }
+            self.pressure_at_midstep(dt);
         }
         let w = &mut self.work;
         // u^{n+1} = u* − Δt ∇p/ρ, kept in ustar.
@@ -504,15 +514,21 @@ impl<const D: usize> Simulation<D> {
         })
     }
 
-    /// Map `work.grad_p`, the pressure gradient on the configuration x* = x^n + Δt u^n the
-    /// pairs describe, to the mid-step one X = x* − Δt u^n/2: ∇_X p = (∂x*/∂X)ᵀ ∇p =
-    /// (I + Δt/2 ∇u^n)ᵀ ∇p to O(Δt²), with ∇u^n taken on x* (`work.grad_u` is free here).
-    fn pressure_at_midstep(&mut self, dt: f64, consistency: Consistency) {
+    /// ∇u^n on the configuration x* = x^n + Δt u^n the pairs describe, into `work.grad_u`
+    /// (free from the predictor to the shifting), for `pressure_at_midstep`.
+    fn midstep_velocity_gradient(&mut self, consistency: Consistency) {
         let n = self.len();
         let w = &mut self.work;
         w.grad_u.resize(n, SMatrix::zeros());
         Derivatives::new(consistency, &w.pairs, self.volume, &w.grad_corr, &w.psi)
             .velocity_gradient(&self.vel, &mut w.grad_u);
+    }
+
+    /// Map `work.grad_p`, the pressure gradient on the configuration x* = x^n + Δt u^n the
+    /// pairs describe, to the mid-step one X = x* − Δt u^n/2: ∇_X p = (∂x*/∂X)ᵀ ∇p =
+    /// (I + Δt/2 ∇u^n)ᵀ ∇p to O(Δt²), with the ∇u^n of `midstep_velocity_gradient`.
+    fn pressure_at_midstep(&mut self, dt: f64) {
+        let w = &mut self.work;
         let half = 0.5 * dt;
         w.grad_p
             .par_iter_mut()

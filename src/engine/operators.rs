@@ -15,6 +15,21 @@ pub fn shepard<const D: usize>(pairs: &Pairs<D>, volume: f64, w0: f64, out: &mut
     });
 }
 
+/// The Shepard average of a scalar field, (W(0) f_i + Σ_j W_ij f_j) / (W(0) + Σ_j W_ij) (the
+/// field's units); `w0` = W(0) (1/length^d). Exact for a constant, O(h² ∇²f) off a smooth
+/// field, and it damps the lattice's odd–even modes.
+pub fn shepard_average<const D: usize>(pairs: &Pairs<D>, w0: f64, f: &[f64], out: &mut [f64]) {
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        let r = pairs.range(i);
+        let (mut num, mut den) = (w0 * f[i], w0);
+        for (w, &j) in pairs.w[r.clone()].iter().zip(&pairs.j[r]) {
+            num += w * f[j as usize];
+            den += w;
+        }
+        *o = num / den;
+    });
+}
+
 /// The central viscous operator per unit ν, 2(d+2) Σ_j V (W′/r)_ij (u_ij·r̂_ij) r̂_ij
 /// (1/time·velocity per length²): ∇²u + 2∇(∇·u) in the bulk; a pair dashpot, so momentum is
 /// kept. It takes W′/r itself, not the Laplacian weight F = r²(W′/r)/(r² + η²): η² keeps that

@@ -191,6 +191,12 @@ pub struct SolverSettings {
     /// The first sweep cuts the residual 16-fold on a lattice, and three make the unshifted
     /// Taylor–Green step second order in time (README, "Projection sweeps").
     pub projection_sweeps: usize,
+    /// Solve the PPE for the pressure's change over the step (the incremental projection,
+    /// `isph/increment.rs`): the residual divergence one solve leaves falls from O(Δt) to
+    /// O(Δt²) for a gradient, a divergence and a matrix product a step. Left out of a written
+    /// config when off, so that results folders from before the setting still resume.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub incremental_projection: bool,
     /// η² / h² in the Laplacian denominators.
     pub eta2_over_h2: f64,
     /// Viscous time integration.
@@ -266,6 +272,7 @@ impl Default for SolverSettings {
             moment_correction: MomentCorrection::Auto,
             projection_positions: ProjectionPositions::Auto,
             projection_sweeps: 0,
+            incremental_projection: false,
             eta2_over_h2: 0.01,
             viscous_integration: ViscousIntegration::Auto,
             viscous_operator: ViscousOperator::Auto,

@@ -275,6 +275,18 @@ pub fn moment_correction(s: &SolverSettings, free_surface: bool) -> Result<(), R
     Ok(())
 }
 
+/// The incremental projection is refused with a free surface: it was measured in periodic
+/// boxes only (README, "Incremental projection").
+pub fn incremental_projection(s: &SolverSettings, free_surface: bool) -> Result<(), Refusal> {
+    if s.incremental_projection && free_surface {
+        return refuse(
+            "solver.incremental_projection",
+            "is for periodic boxes without a free surface (it was not measured with one): set it to false",
+        );
+    }
+    Ok(())
+}
+
 /// The PIF block: S ≥ 0, φ > 0, 0 < x2 ≤ the kernel support and below half the box.
 pub(super) fn pif(p: &Option<super::PifConfig>, support: f64, box_min: f64) -> Result<(), Refusal> {
     let Some(p) = p else {
