@@ -9,6 +9,7 @@ use rheo::engine::neighbours::{build_pairs, Pairs};
 use rheo::engine::operators::{
     central_viscous, corrected_divergence, corrected_velocity_gradient, divergence,
     gradient_correction, laplacian_correction, neg_laplacian_values, pressure_gradient,
+    shepard_average,
 };
 use rheo::engine::settings::GradientForm;
 use rheo::engine::sparse::{Pattern, SymOp};
@@ -499,4 +500,57 @@ fn shifting_by_the_largest_speed_moves_particles_at_rest_as_if_they_ran_at_it() 
         }
     }
     assert!(at_rest > 0, "the shear must hold particles at rest");
+}
+
+/// The Shepard average (the incremental projection's prediction, `engine/isph/increment.rs`)
+/// multiplies a lattice Fourier mode by the kernel's lattice sum λ(k) = Σ_j W(r_j) cos(k·r_j)
+/// / Σ_j W(r_j) (the particle's own term included), summed here over the lattice offsets
+/// directly: it keeps a smooth pressure to O(h² k²) and damps the checkerboard, which D·G
+/// does not see (48², h = 1.5 L0: λ = 0.9919 at k = (2π, 2π), 0.0258 at the lattice's Nyquist).
+#[test]
+fn the_shepard_average_keeps_a_smooth_field_and_damps_the_checkerboard() {
+    let n = 48;
+    let c = cloud::<2>(n, 1.5, 0.01, 0.0);
+    let lambda = |k: [f64; 2]| {
+        let reach = (2.0 * c.kernel.h / c.l0).ceil() as i64;
+        let (mut num, mut den) = (0.0, 0.0);
+        for a in -reach..=reach {
+            for b in -reach..=reach {
+                let r = [a as f64 * c.l0, b as f64 * c.l0];
+                let w = c.kernel.w((r[0] * r[0] + r[1] * r[1]).sqrt());
+                num += w * (k[0] * r[0] + k[1] * r[1]).cos();
+                den += w;
+            }
+        }
+        num / den
+    };
+    let w0 = c.kernel.w(0.0);
+    let mut out = vec![0.0; c.pos.len()];
+    let k = 2.0 * PI;
+    let smooth: Vec<f64> = c
+        .pos
+        .iter()
+        .map(|r| (k * r[0]).sin() * (k * r[1]).cos())
+        .collect();
+    let cb: Vec<f64> = (0..c.pos.len())
+        .map(|i| if (i % n + i / n) % 2 == 0 { 1.0 } else { -1.0 })
+        .collect();
+    let nyquist = PI / c.l0;
+    for (label, f, lam) in [
+        ("constant", vec![0.7; c.pos.len()], 1.0),
+        ("sin 2πx cos 2πy", smooth, lambda([k, k])),
+        ("checkerboard", cb, lambda([nyquist, nyquist])),
+    ] {
+        shepard_average(&c.pairs, w0, &f, &mut out);
+        let expected: Vec<f64> = f.iter().map(|v| v * lam).collect();
+        let e = rel_l2(&out, &expected);
+        println!("{label}: λ = {lam:.6}, relative L2 against λ f {e:.2e}");
+        assert!(e < 1e-12, "{label}: {e}");
+    }
+    let (lam_smooth, lam_cb) = (lambda([k, k]), lambda([nyquist, nyquist]));
+    assert!(
+        1.0 - lam_smooth < 0.01,
+        "smooth mode kept: λ = {lam_smooth}"
+    );
+    assert!(lam_cb.abs() < 0.05, "checkerboard damped: λ = {lam_cb}");
 }
