@@ -296,8 +296,8 @@ fn step_halving_measures_the_time_order() {
 /// Shifted (default shifting, 48², t = 0.05, Δt = 2e-3 to 1e-3) the stepped run is first
 /// order: the shift after each step is a Lie splitting, half a shift ahead of the Strang state.
 /// Ending half a shift back (`splitting: strang`) takes that offset away. Measured with three
-/// sweeps: lie 7.92e-5 → 3.94e-5 (order 1.01), strang 1.31e-5 → 4.54e-6 (1.52: the sweeps'
-/// first-order remainder at 48²; 1.71 at 100², README); with the incremental projection's one
+/// sweeps: lie 7.92e-5 → 3.94e-5 (order 1.01), strang 1.31e-5 → 4.54e-6 (1.52: the shift's
+/// own first-order remainder, ∝ A^1.8; 1.71 at 100², README); with the incremental projection's one
 /// solve: lie 7.57e-5 → 3.85e-5 (0.98), strang 1.57e-5 → 5.33e-6 (1.56).
 #[test]
 fn ending_half_a_shift_back_removes_the_splitting_offset() {
