@@ -213,10 +213,10 @@ fn step_halving_without_a_fixed_step_is_refused() {
     );
 }
 
-/// The incremental projection was measured in periodic boxes only: a drop or a film asking
-/// for it is refused by name.
+/// The incremental projection was measured in periodic boxes only and without projection
+/// sweeps: a drop or a film asking for it, or a file asking for both, is refused by name.
 #[test]
-fn the_incremental_projection_with_a_free_surface_is_refused() {
+fn the_incremental_projection_is_refused_where_it_was_not_measured() {
     refused_by(
         "oscillate",
         &DROP.replace(
@@ -236,6 +236,13 @@ fn the_incremental_projection_with_a_free_surface_is_refused() {
   "solver": { "incremental_projection": true } }"#,
         "solver.incremental_projection",
         "without a free surface",
+    );
+    refused_by(
+        "taylor-green",
+        r#"{ "name": "t", "reynolds": 100, "particles": 16, "t_end": 0.1,
+  "solver": { "incremental_projection": true, "projection_sweeps": 2 } }"#,
+        "solver.incremental_projection",
+        "alternative to solver.projection_sweeps",
     );
 }
 

@@ -192,9 +192,11 @@ pub struct SolverSettings {
     /// Taylor–Green step second order in time (README, "Projection sweeps").
     pub projection_sweeps: usize,
     /// Solve the PPE for the pressure's change over the step (the incremental projection,
-    /// `isph/increment.rs`): the residual divergence one solve leaves falls from O(Δt) to
-    /// O(Δt²) for a gradient, a divergence and a matrix product a step. Left out of a written
-    /// config when off, so that results folders from before the setting still resume.
+    /// `isph/increment.rs`): the residual divergence one solve leaves is then set by the
+    /// pressure's change, not the pressure, and the step second order in time, for a Shepard
+    /// average, a gradient, a divergence and a matrix product a step. Refused together with
+    /// `projection_sweeps` and with a free surface. Left out of a written config when off, so
+    /// that results folders from before the setting still resume.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub incremental_projection: bool,
     /// η² / h² in the Laplacian denominators.

@@ -67,6 +67,12 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
             ),
         );
     }
+    if s.incremental_projection && s.projection_sweeps > 0 {
+        return refuse(
+            "solver.incremental_projection",
+            "is an alternative to solver.projection_sweeps (both remove the first-order residual divergence; together they were not measured): set one of them",
+        );
+    }
     if !(s.eta2_over_h2.is_finite() && (0.0..1.0).contains(&s.eta2_over_h2)) {
         return refuse(
             "solver.eta2_over_h2",

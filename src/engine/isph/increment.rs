@@ -8,8 +8,11 @@
 //! δp = p^{n+1} − p^n. Written for p^{n+1} with the predictor's pressure term moved to the
 //! right-hand side, that is L p^{n+1} = ρ D u*/Δt + (L − D G) p^n: the same matrix, the same
 //! unknown, and a right-hand side corrected by p^n, after which u^{n+1} = u* − Δt G p^{n+1}/ρ
-//! as before. The residual becomes D u^{n+1} = (L − D G)(p^{n+1} − p^n) Δt/ρ, O(Δt²), for one
-//! solve per step plus a gradient, a divergence and a product with the matrix.
+//! as before. The residual becomes D u^{n+1} = (L − D G)(p^{n+1} − p^n) Δt/ρ, set by the
+//! pressure's change over the step instead of the pressure, for one solve per step plus a
+//! Shepard average, a gradient, a divergence and a product with the matrix. What it leaves is
+//! a floor that the sweeps do not reach either, the same at every Δt (tests/projection_sweeps.rs),
+//! so the step is second order in time (step halving, tests/taylor_green.rs).
 //!
 //! D·G does not see the lattice's odd–even modes (a checkerboard's corrected gradient vanishes
 //! on a lattice) while L does, so predicting with p^n itself would keep whatever such modes p^n
@@ -17,7 +20,9 @@
 //! on Taylor–Green 100², t = 0.25, the L1 pressure error grew to 4.68% (0.41% with one solve)
 //! and the L1 velocity error to 0.125% (0.012%). The prediction is therefore the Shepard average
 //! of p^n, which damps those modes each step and moves a smooth pressure by O(h² ∇²p), an error
-//! that only (L − D G) passes on: 0.41% and 0.013% there, and the time order stays two.
+//! that only (L − D G) passes on (a first-order term in Δt, but of size h²: the sharper
+//! prediction 2S − S² did not move the step-halving figures, README): 0.41% and 0.013% there,
+//! and the time order stays two.
 
 use super::derivatives::{Consistency, Derivatives};
 use super::Simulation;
@@ -40,7 +45,8 @@ impl<const D: usize> Simulation<D> {
     ) {
         let n = self.len();
         let w = &mut self.work;
-        // grad_p and col are free until the projection's gradient and the solve overwrite them.
+        // grad_p, col and x are free here (the projection's gradient and the sweeps overwrite
+        // grad_p and col later; x held the viscous solve's columns).
         w.grad_p.resize(n, Vect::<D>::zeros());
         w.col.resize(n, 0.0);
         // The old pressure's Shepard average predicts; see the module comment.
