@@ -44,6 +44,7 @@ impl Protocol {
                 "l1_pressure",
                 "energy_rate",
                 "l1_velocity_dt_halving",
+                "l1_velocity_error_dt_halving",
             ],
             Self::Saos => &["g_loss", "g_storage"],
             Self::StaticDroplet => &["sigma"],

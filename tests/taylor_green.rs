@@ -246,6 +246,16 @@ fn projection_sweeps_remove_the_first_order_time_error() {
 /// The step-halving estimates of 48² (Re 100) runs to `t_end` in `steps` and 2·`steps` equal
 /// steps with the solver settings `solver` (a JSON object; `dt` is set here).
 fn step_halving_pair(t_end: f64, steps: usize, solver: serde_json::Value) -> (f64, f64) {
+    let (a, b) = step_halvings(t_end, steps, solver);
+    (a.l1_velocity, b.l1_velocity)
+}
+
+/// The companions' records of `step_halving_pair`.
+fn step_halvings(
+    t_end: f64,
+    steps: usize,
+    solver: serde_json::Value,
+) -> (tg::StepHalving, tg::StepHalving) {
     let at = |steps: usize| {
         let mut solver = solver.clone();
         solver["dt"] = serde_json::json!(t_end / steps as f64);
@@ -258,12 +268,12 @@ fn step_halving_pair(t_end: f64, steps: usize, solver: serde_json::Value) -> (f6
         assert!(r.failure.is_none(), "{:?}", r.failure);
         let half = r.step_halving.expect("step halving asked for");
         assert_eq!(half.cost.steps, 2 * r.cost.steps);
-        half.l1_velocity
+        half
     };
     let pair = (at(steps), at(2 * steps));
     println!(
-        "t_end {t_end}, {steps} steps, {solver}: halving estimates {:.4e}, {:.4e}",
-        pair.0, pair.1
+        "t_end {t_end}, {steps} steps, {solver}: halving estimates {:.4e}, {:.4e}; of the error fields {:.4e}, {:.4e}",
+        pair.0.l1_velocity, pair.1.l1_velocity, pair.0.l1_velocity_error, pair.1.l1_velocity_error
     );
     pair
 }
@@ -328,4 +338,31 @@ fn ending_half_a_shift_back_removes_the_splitting_offset() {
             "{label}: strang {strang:?} against lie {lie:?}"
         );
     }
+}
+
+/// Shifted runs at Δt and Δt/2 move their particles along paths O(Δt) apart, and the velocity
+/// at one index then differs by ∇u·Δx as well as by the time error. The difference of the two
+/// runs' error fields, each against the exact vortex at its own positions, takes that out to
+/// first order (48², t = 0.05, incremental projection, Strang end, A = 4, 2e-3 → 1e-3).
+#[test]
+fn the_error_fields_take_the_shifted_paths_out_of_step_halving() {
+    let solver = serde_json::json!({ "incremental_projection": true,
+        "shifting": { "coefficient": 4.0, "splitting": "strang" } });
+    let (a, b) = step_halvings(0.05, 25, solver);
+    let order = |x: f64, y: f64| (x / y).log2();
+    let (at_index, of_errors) = (
+        order(a.l1_velocity, b.l1_velocity),
+        order(a.l1_velocity_error, b.l1_velocity_error),
+    );
+    println!("orders: at one index {at_index:.3}, of the error fields {of_errors:.3}");
+    // Measured: 2.77e-5 → 1.21e-5 (order 1.20) at one index, 1.52e-5 → 5.07e-6 (1.58) of the
+    // error fields.
+    assert!((1.0..1.4).contains(&at_index), "at one index: {at_index}");
+    assert!(of_errors > 1.45, "of the error fields: {of_errors}");
+    assert!(
+        a.l1_velocity_error < 0.7 * a.l1_velocity,
+        "{} against {}",
+        a.l1_velocity_error,
+        a.l1_velocity
+    );
 }

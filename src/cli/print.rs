@@ -177,10 +177,11 @@ pub fn experiment(exp: &Experiment, outcome: &Outcome, dir: &Path) {
             );
             if let Some(h) = &r.step_halving {
                 println!(
-                    "against the run at half the step ({} steps, {:.1} s): L1 u {:.3e}%, max |Δx| {:.3e}",
+                    "against the run at half the step ({} steps, {:.1} s): L1 u {:.3e}%, L1 of the error fields {:.3e}%, max |Δx| {:.3e}",
                     h.cost.steps,
                     h.cost.wall_s,
                     100.0 * h.l1_velocity,
+                    100.0 * h.l1_velocity_error,
                     h.max_position
                 );
             }

@@ -311,13 +311,13 @@ pub fn load_convergence(
         all.push(row);
     }
     // The step-halving metric exists only where the runs have their companions.
-    if s.metric.as_deref() == Some("l1_velocity_dt_halving") {
+    if let Some(m) = s.metric.as_deref().filter(|m| m.ends_with("_dt_halving")) {
         for (a, row) in series.iter().zip(&all) {
             if !row.iter().all(Experiment::halves_step) {
                 return Err(ConfigError::invalid(
                     path,
                     "metric",
-                    format!("`l1_velocity_dt_halving` needs `step_halving: true` in the experiment or a patch (series `{}` runs without it)", a.label),
+                    format!("`{m}` needs `step_halving: true` in the experiment or a patch (series `{}` runs without it)", a.label),
                 ));
             }
         }

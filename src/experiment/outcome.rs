@@ -311,6 +311,9 @@ impl Experiment {
                 r.energy_rate_error().abs(),
                 // Against the run at half the step, not the exact vortex (NaN without it).
                 r.step_halving.as_ref().map_or(f64::NAN, |h| h.l1_velocity),
+                r.step_halving
+                    .as_ref()
+                    .map_or(f64::NAN, |h| h.l1_velocity_error),
             ],
             (
                 _,

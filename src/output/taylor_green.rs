@@ -37,6 +37,10 @@ pub fn table_row(exp: &TaylorGreenExperiment, r: &TaylorGreenRun) -> Row {
             half.map_or(f64::NAN, |h| h.l1_velocity).into(),
         ),
         (
+            "l1_velocity_error_dt_halving",
+            half.map_or(f64::NAN, |h| h.l1_velocity_error).into(),
+        ),
+        (
             "max_position_dt_halving",
             half.map_or(f64::NAN, |h| h.max_position).into(),
         ),

@@ -82,10 +82,20 @@ pub struct StepHalving {
     /// Σ|u_i(Δt) − u_i(Δt/2)| / Σ|u(x_i)| at the end: the time error's estimate, C Δt^p (1 − 2^−p)
     /// for a scheme of order p.
     pub l1_velocity: f64,
+    /// Σ|e_i(Δt) − e_i(Δt/2)| / Σ|u(x_i)|, e_i = u_i − u_exact(x_i) each at its own run's
+    /// positions: the same estimate with the runs' different particle paths taken out to first
+    /// order (a shifted run's particles end O(Δt) apart, and ∇u·Δx counts in `l1_velocity`).
+    #[serde(default = "not_measured")]
+    pub l1_velocity_error: f64,
     /// max_i |x_i(Δt) − x_i(Δt/2)| at the end (length).
     pub max_position: f64,
     /// What the companion run cost.
     pub cost: Cost,
+}
+
+/// NaN: what a run record written before `l1_velocity_error` existed reads as it.
+fn not_measured() -> f64 {
+    f64::NAN
 }
 
 impl StepHalving {
@@ -93,6 +103,7 @@ impl StepHalving {
     fn not_run() -> Self {
         Self {
             l1_velocity: f64::NAN,
+            l1_velocity_error: f64::NAN,
             max_position: f64::NAN,
             cost: Cost::default(),
         }
@@ -221,6 +232,16 @@ fn halve_step(
             [u, v]
         })
         .collect();
+    let error = |s: &Simulation<2>| -> Vec<[f64; 2]> {
+        s.pos()
+            .iter()
+            .zip(s.vel())
+            .map(|(r, u)| {
+                let (ue, ve, _) = exact([r[0], r[1]], nu, s.t());
+                [u[0] - ue, u[1] - ve]
+            })
+            .collect()
+    };
     let max_position = main
         .pos()
         .iter()
@@ -229,6 +250,7 @@ fn halve_step(
         .fold(0.0, f64::max);
     let halving = StepHalving {
         l1_velocity: relative_l1_difference(&pairs(main.vel()), &pairs(sim.vel()), &exact_u),
+        l1_velocity_error: relative_l1_difference(&error(main), &error(sim), &exact_u),
         max_position,
         cost,
     };

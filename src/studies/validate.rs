@@ -5,7 +5,7 @@ use std::path::Path;
 
 /// The bundled validation set: (command, experiment file), in the order they run; the tuning
 /// reads the map written before it, and `bench` (no file) times the step last.
-pub const BUNDLED: [(&str, &str); 33] = [
+pub const BUNDLED: [(&str, &str); 34] = [
     ("sweep", "experiments/saos.json"),
     // The bundled sweep under the scheme before issue 16 (operators at x^n, the symmetric
     // viscous matrix alone), beside the default's, whose G″ the bundled file holds to 0.3%.
@@ -43,6 +43,10 @@ pub const BUNDLED: [(&str, &str); 33] = [
     (
         "converge",
         "experiments/convergence_taylor_green_time_order.json",
+    ),
+    (
+        "converge",
+        "experiments/convergence_taylor_green_time_order_errors.json",
     ),
     ("converge", "experiments/convergence_oldroyd_b.json"),
     // The 2D drop ladder R/L0 = 12–48 against the exact viscous theory, on the square lattice
