@@ -26,6 +26,16 @@ fn refused(text: &str, field: &str, reason: &str) {
     refused_by("sweep", text, field, reason);
 }
 
+/// The drop file `DROP` with a `solver` object of the JSON entries `entries` added.
+fn drop_with_solver(entries: &str) -> String {
+    let end = r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 }"#;
+    assert!(
+        DROP.contains(end),
+        "DROP no longer ends its perturbation with {end}"
+    );
+    DROP.replace(end, &format!("{end},\n  \"solver\": {{ {entries} }}"))
+}
+
 #[test]
 fn negative_viscosity_is_refused() {
     refused(
@@ -219,11 +229,7 @@ fn step_halving_without_a_fixed_step_is_refused() {
 fn the_incremental_projection_is_refused_where_it_was_not_measured() {
     refused_by(
         "oscillate",
-        &DROP.replace(
-            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 }"#,
-            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 },
-  "solver": { "incremental_projection": true }"#,
-        ),
+        &drop_with_solver(r#""incremental_projection": true"#),
         "solver.incremental_projection",
         "without a free surface",
     );
@@ -263,22 +269,14 @@ fn a_quadratic_gradient_without_the_kernel_correction_is_refused() {
 fn central_viscosity_with_implicit_integration_is_refused() {
     refused_by(
         "oscillate",
-        &DROP.replace(
-            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 }"#,
-            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 },
-  "solver": { "viscous_operator": "central", "viscous_integration": "implicit" }"#,
-        ),
+        &drop_with_solver(r#""viscous_operator": "central", "viscous_integration": "implicit""#),
         "solver.viscous_operator",
         "explicitly only",
     );
     // The consistent Laplacian corrects the Laplacian form only.
     refused_by(
         "oscillate",
-        &DROP.replace(
-            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 }"#,
-            r#""kind": "ellipse", "amplitude": 0.05 }, "periods": 2 },
-  "solver": { "moment_correction": "viscous" }"#,
-        ),
+        &drop_with_solver(r#""moment_correction": "viscous""#),
         "solver.moment_correction",
         "operator is central",
     );
