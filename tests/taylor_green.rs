@@ -306,9 +306,9 @@ fn step_halving_measures_the_time_order() {
 /// Shifted (default shifting, 48², t = 0.05, Δt = 2e-3 to 1e-3) the stepped run is first
 /// order: the shift after each step is a Lie splitting, half a shift ahead of the Strang state.
 /// Ending half a shift back (`splitting: strang`) takes that offset away. Measured with three
-/// sweeps: lie 7.92e-5 → 3.94e-5 (order 1.01), strang 1.31e-5 → 4.54e-6 (1.52: the shift's
-/// own first-order remainder, ∝ A^1.8; 1.71 at 100², README); with the incremental projection's one
-/// solve: lie 7.57e-5 → 3.85e-5 (0.98), strang 1.57e-5 → 5.33e-6 (1.56).
+/// sweeps: lie 7.98e-5 → 3.98e-5 (order 1.01), strang order 1.58 (at one index the runs'
+/// particle paths, O(Δt) apart, add a first-order ∇u·Δx; the error fields' test below takes it
+/// out); with the incremental projection's one solve: lie 0.97, strang 1.58.
 #[test]
 fn ending_half_a_shift_back_removes_the_splitting_offset() {
     let order = |(coarse, fine): (f64, f64)| (coarse / fine).log2();
@@ -343,7 +343,9 @@ fn ending_half_a_shift_back_removes_the_splitting_offset() {
 /// Shifted runs at Δt and Δt/2 move their particles along paths O(Δt) apart, and the velocity
 /// at one index then differs by ∇u·Δx as well as by the time error. The difference of the two
 /// runs' error fields, each against the exact vortex at its own positions, takes that out to
-/// first order (48², t = 0.05, incremental projection, Strang end, A = 4, 2e-3 → 1e-3).
+/// first order (48², t = 0.05, incremental projection, Strang end, A = 4, 2e-3 → 1e-3). The
+/// error fields' bound also fails the step that moved its particles by the velocity already
+/// carried to the shifted position (a further Δt ∇u·δr/2 a step, which gave 1.58 here).
 #[test]
 fn the_error_fields_take_the_shifted_paths_out_of_step_halving() {
     let solver = serde_json::json!({ "incremental_projection": true,
@@ -355,10 +357,10 @@ fn the_error_fields_take_the_shifted_paths_out_of_step_halving() {
         order(a.l1_velocity_error, b.l1_velocity_error),
     );
     println!("orders: at one index {at_index:.3}, of the error fields {of_errors:.3}");
-    // Measured: 2.77e-5 → 1.21e-5 (order 1.20) at one index, 1.52e-5 → 5.07e-6 (1.58) of the
+    // Measured: 2.57e-5 → 1.11e-5 (order 1.21) at one index, 1.35e-5 → 3.63e-6 (1.90) of the
     // error fields.
     assert!((1.0..1.4).contains(&at_index), "at one index: {at_index}");
-    assert!(of_errors > 1.45, "of the error fields: {of_errors}");
+    assert!(of_errors > 1.75, "of the error fields: {of_errors}");
     assert!(
         a.l1_velocity_error < 0.7 * a.l1_velocity,
         "{} against {}",

@@ -491,6 +491,7 @@ impl<const D: usize> Simulation<D> {
                 d.norm()
             })
             .reduce(|| 0.0, f64::max);
+        self.carry_velocity_to_shift();
         std::mem::swap(&mut self.vel, &mut self.work.ustar);
         self.t += dt;
         self.steps += 1;
