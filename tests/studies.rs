@@ -291,6 +291,14 @@ fn bad_taylor_green_files_are_refused_with_the_field() {
             r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 0.1, "viscosity": 1 }"#,
             "viscosity",
         ),
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 0.1, "lattice_offset": 1 }"#,
+            "lattice_offset",
+        ),
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 0.1, "lattice_offset": -0.25 }"#,
+            "lattice_offset",
+        ),
     ];
     for (text, field) in cases {
         let (_d, f) = write(text);

@@ -368,3 +368,66 @@ fn the_error_fields_take_the_shifted_paths_out_of_step_halving() {
         a.l1_velocity
     );
 }
+
+/// The 34² vortex (n ≡ 2 mod 4) to t = 0.2 at the CFL step, the lattice moved by `offset`
+/// spacings: the simulation at the end.
+fn vortex_34(offset: f64) -> rheo::engine::isph::Simulation<2> {
+    let mut sim =
+        taylor_green::simulation_offset(34, offset, 100.0, 1.5, SolverSettings::default());
+    let t_end = 0.2;
+    while sim.t() < t_end * (1.0 - 1e-12) {
+        let dt = equal_steps_to_end(sim.limits(1.0).min(), t_end - sim.t());
+        sim.step(dt).expect("Taylor–Green run stays stable");
+    }
+    sim
+}
+
+/// On the n ≡ 2 lattice, rows lie on the separatrix x = 1/4, and the mirror symmetry about it,
+/// which the flow, the operators and the shift all keep, holds them there (but for a small
+/// asymmetry, amplified) while the shift rearranges every other row; moving the lattice by half a spacing takes them
+/// off it, and the L1 velocity error against the exact vortex falls (measured 0.333% → 0.225%,
+/// the ratio 0.68; the bound 0.8 fails if the locked rows stop costing accuracy).
+#[test]
+fn rows_on_the_separatrices_stay_there_and_cost_accuracy() {
+    let on_line = |x: f64| (x - 0.25).abs() < 1e-12;
+    let locked = vortex_34(0.0);
+    let start: Vec<usize> = {
+        let fresh = taylor_green::simulation_offset(34, 0.0, 100.0, 1.5, SolverSettings::default());
+        (0..fresh.len())
+            .filter(|&i| on_line(fresh.pos()[i][0]))
+            .collect()
+    };
+    assert_eq!(start.len(), 34, "one row of 34 particles starts on x = 1/4");
+    let drift = start
+        .iter()
+        .map(|&i| (locked.pos()[i][0] - 0.25).abs())
+        .fold(0.0, f64::max);
+    // Particles keep their indices, so the row is the same particles at the end. Something
+    // at round-off or solver-tolerance level breaks the symmetry (not traced) and the shifted
+    // arrangement amplifies it (measured 1.5e-3 spacings by t = 0.2), far below the 0.02
+    // spacings that free the rows.
+    println!(
+        "the row's largest drift off x = 1/4: {:.2e} spacings",
+        drift * 34.0
+    );
+    assert!(drift * 34.0 < 0.01, "the row left x = 1/4 by {drift:e}");
+    let moved_fresh =
+        taylor_green::simulation_offset(34, 0.5, 100.0, 1.5, SolverSettings::default());
+    let nearest = moved_fresh
+        .pos()
+        .iter()
+        .map(|r| (r[0] - 0.25).abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest > 0.4 / 34.0,
+        "moved lattice still has a row at {nearest}"
+    );
+    let moved = vortex_34(0.5);
+    let (e_locked, e_moved) = (l1_errors(&locked, 0.01).0, l1_errors(&moved, 0.01).0);
+    println!(
+        "34², t = 0.2: L1 u {:.4}% on the separatrices, {:.4}% off them",
+        100.0 * e_locked,
+        100.0 * e_moved
+    );
+    assert!(e_moved < 0.8 * e_locked, "{e_moved} against {e_locked}");
+}

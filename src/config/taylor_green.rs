@@ -40,6 +40,11 @@ pub struct TaylorGreenExperiment {
     pub reynolds: f64,
     /// Particles per side of the square lattice.
     pub particles: usize,
+    /// The lattice moved by this fraction of its spacing along both axes, in [0, 1): ½ takes
+    /// an n ≡ 2 (mod 4) lattice's rows off the vortex's separatrices (and puts n ≡ 0's on them).
+    /// Left out of a written config when 0, so that folders from before it still resume.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub lattice_offset: f64,
     /// End time (time).
     pub t_end: f64,
     /// Kernel settings.
@@ -62,4 +67,8 @@ pub struct TaylorGreenExperiment {
     /// Worker threads (default: all cores).
     #[serde(default)]
     pub threads: Option<usize>,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }

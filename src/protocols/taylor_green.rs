@@ -156,8 +156,13 @@ fn drive(
     unit: &str,
     ctx: &RunContext<'_>,
 ) -> Driven {
-    let mut sim =
-        taylor_green::simulation(exp.particles, exp.reynolds, exp.kernel.h_over_dx, solver);
+    let mut sim = taylor_green::simulation_offset(
+        exp.particles,
+        exp.lattice_offset,
+        exp.reynolds,
+        exp.kernel.h_over_dx,
+        solver,
+    );
     let h = sim.kernel().h;
     let clock = Instant::now();
     let mut history = vec![(0.0, sim.u_max(), sim.kinetic_energy())];

@@ -23,8 +23,24 @@ pub fn decay_rate(nu: f64, l: f64) -> f64 {
 
 /// The vortex with U = 1 in the unit box at Reynolds number `re` on an n×n lattice, h = h_over_dx·L0.
 pub fn simulation(n: usize, re: f64, h_over_dx: f64, settings: SolverSettings) -> Simulation<2> {
+    simulation_offset(n, 0.0, re, h_over_dx, settings)
+}
+
+/// The vortex on the n×n lattice moved by `offset` of its spacing along both axes (0 ≤ offset
+/// < 1): at 0 an n ≡ 2 (mod 4) lattice has rows on the separatrices x, y = 1/4, 3/4, which the
+/// mirror symmetry of the flow and the shift keep there; at ½ the n ≡ 0 lattice has them.
+pub fn simulation_offset(
+    n: usize,
+    offset: f64,
+    re: f64,
+    h_over_dx: f64,
+    settings: SolverSettings,
+) -> Simulation<2> {
     let domain = PeriodicBox::new(Vect::<2>::new(1.0, 1.0));
-    let (pos, l0) = lattice(&domain, [n, n]);
+    let (mut pos, l0) = lattice(&domain, [n, n]);
+    for r in pos.iter_mut() {
+        r.apply(|x| *x = (*x + offset * l0).rem_euclid(1.0));
+    }
     let fluid = Fluid {
         density: 1.0,
         viscosity: 1.0 / re,

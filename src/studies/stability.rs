@@ -174,8 +174,9 @@ fn drive<const D: usize>(
 pub fn run_case(case: &StabilityCase, exp: &Experiment, ctx: &RunContext<'_>) -> CaseResult {
     match exp {
         Experiment::TaylorGreen(e) => {
-            let sim = taylor_green::simulation(
+            let sim = taylor_green::simulation_offset(
                 e.particles,
+                e.lattice_offset,
                 e.reynolds,
                 e.kernel.h_over_dx,
                 e.solver.clone(),

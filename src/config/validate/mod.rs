@@ -187,6 +187,15 @@ pub fn taylor_green(e: &TaylorGreenExperiment) -> Result<(), Refusal> {
         );
     }
     positive("t_end", e.t_end)?;
+    if !(0.0..1.0).contains(&e.lattice_offset) {
+        return refuse(
+            "lattice_offset",
+            format!(
+                "must lie in [0, 1): a fraction of the lattice spacing (got {})",
+                e.lattice_offset
+            ),
+        );
+    }
     kernel(&e.kernel)?;
     let support = 2.0 * e.kernel.h_over_dx / e.particles as f64;
     if support >= 0.5 {
