@@ -217,6 +217,27 @@ fn bad_ladders_are_refused_with_the_field() {
             "series[0].expect.within",
             "(0, 1)",
         ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a" }}, {{ "label": "b", "agrees_with": {{ "series": "a", "within": 0, "reason": "r" }} }}] }}"#
+            ),
+            "series[1].agrees_with.within",
+            "(0, 1)",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a" }}, {{ "label": "b", "agrees_with": {{ "series": "c", "within": 0.2, "reason": "r" }} }}] }}"#
+            ),
+            "series[1].agrees_with.series",
+            "not another series",
+        ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a", "agrees_with": {{ "series": "a", "within": 0.2, "reason": "r" }} }}] }}"#
+            ),
+            "series[0].agrees_with.series",
+            "not another series",
+        ),
     ];
     for (text, field, reason) in cases {
         let (f, r) = convergence(&text).expect_err(&text);

@@ -80,6 +80,26 @@ pub fn fit_order(resolution: &[f64], error: &[f64]) -> Option<OrderFit> {
     })
 }
 
+/// The largest |e / e_other(r) − 1| over the points (resolution, error) of `this` that lie in
+/// the range of `other`, with e_other interpolated as a power law between `other`'s two
+/// neighbouring resolutions (exact for a series C r^−p); returns (gap, resolution). Points
+/// whose error is not positive and finite are left out; None when no point overlaps.
+pub fn largest_gap(this: &[(f64, f64)], other: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let usable = |p: &&(f64, f64)| p.0 > 0.0 && p.1.is_finite() && p.1 > 0.0;
+    let mut o: Vec<(f64, f64)> = other.iter().filter(usable).copied().collect();
+    o.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let at = |r: f64| -> Option<f64> {
+        let k = o.windows(2).position(|w| w[0].0 <= r && r <= w[1].0)?;
+        let ((ra, ea), (rb, eb)) = (o[k], o[k + 1]);
+        let slope = (eb / ea).ln() / (rb / ra).ln();
+        Some(ea * (r / ra).powf(slope))
+    };
+    this.iter()
+        .filter(usable)
+        .filter_map(|&(r, e)| at(r).map(|eo| ((e / eo - 1.0).abs(), r)))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
 /// Σ_i |a_i − b_i| / Σ_i |r_i| over vectors (Euclidean length per entry), for two runs of the
 /// same particles; NaN when the lengths differ or the reference sums to zero. A scheme of order p
 /// in time leaves a difference C Δt^p (1 − 2^−p) between runs at Δt and Δt/2, so a ladder of
@@ -110,6 +130,35 @@ pub fn relative_l1_difference<const D: usize>(
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn the_gap_to_another_power_law_is_read_between_its_neighbours() {
+        // The other series is exactly 2 r^-2.5 at 32, 48, 64, 96; this one is 1.3× it at 34,
+        // equal at 50, 0.9× at 66 and off its range at 130 (left out, however far).
+        let other: Vec<(f64, f64)> = [32.0, 48.0, 64.0, 96.0]
+            .iter()
+            .map(|&r: &f64| (r, 2.0 * r.powf(-2.5)))
+            .collect();
+        let law = |r: f64| 2.0 * r.powf(-2.5);
+        let this = [
+            (34.0, 1.3 * law(34.0)),
+            (50.0, law(50.0)),
+            (66.0, 0.9 * law(66.0)),
+            (130.0, 100.0),
+        ];
+        let (gap, r) = largest_gap(&this, &other).unwrap();
+        assert_relative_eq!(gap, 0.3, epsilon = 1e-12);
+        assert_eq!(r, 34.0);
+        let (gap, r) = largest_gap(&this[1..], &other).unwrap();
+        assert_relative_eq!(gap, 0.1, epsilon = 1e-12);
+        assert_eq!(r, 66.0);
+        // A resolution of the other series itself is compared with its own error; a failed
+        // run (NaN) of either is left out.
+        let (gap, _) = largest_gap(&[(48.0, 1.05 * law(48.0)), (64.0, f64::NAN)], &other).unwrap();
+        assert_relative_eq!(gap, 0.05, epsilon = 1e-12);
+        assert_eq!(largest_gap(&[(130.0, 1.0)], &other), None);
+        assert_eq!(largest_gap(&this, &other[..1]), None);
+    }
 
     #[test]
     fn exact_power_law_gives_its_order() {

@@ -56,6 +56,23 @@ pub struct SeriesSpec {
     /// This series' own ladder (e.g. lattices of the other parity); the study's when absent.
     #[serde(default)]
     pub resolutions: Option<Vec<usize>>,
+    /// A further check: this series' errors lie within a fraction of another series' at the
+    /// same resolution (e.g. lattices of the two parities).
+    #[serde(default)]
+    pub agrees_with: Option<Agreement>,
+}
+
+/// Two series of one study that should give the same error at the same resolution.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Agreement {
+    /// The other series' label.
+    pub series: String,
+    /// Largest |e / e_other − 1| allowed, e_other interpolated as a power law between the
+    /// other series' neighbouring resolutions (0 < within < 1).
+    pub within: f64,
+    /// Why they should agree.
+    pub reason: String,
 }
 
 /// What a convergence study refines.
@@ -112,6 +129,7 @@ impl ConvergenceStudy {
                 patch: None,
                 expect: None,
                 resolutions: None,
+                agrees_with: None,
             }]
         })
     }
@@ -276,6 +294,25 @@ pub fn load_convergence(
                     path,
                     format!("series[{k}].expect.within"),
                     format!("must lie in (0, 1): the finest pair's relative change (got {within})"),
+                ));
+            }
+        }
+        if let Some(g) = &a.agrees_with {
+            if !(g.within > 0.0 && g.within < 1.0) {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("series[{k}].agrees_with.within"),
+                    format!(
+                        "must lie in (0, 1): the largest relative gap between the errors (got {})",
+                        g.within
+                    ),
+                ));
+            }
+            if g.series == a.label || !series.iter().any(|b| b.label == g.series) {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("series[{k}].agrees_with.series"),
+                    format!("`{}` is not another series of this study", g.series),
                 ));
             }
         }

@@ -8,7 +8,7 @@ use crate::protocols::RunContext;
 use crate::results::summary::SeriesOrder;
 use crate::results::{Check, Cost};
 use crate::runner::{run_units, Plan, Record};
-use rheo_analysis::convergence::{fit_order, OrderFit};
+use rheo_analysis::convergence::{fit_order, largest_gap, OrderFit};
 use serde::{Deserialize, Serialize};
 
 /// One run of the ladder: what it cost and how far it is from the analytic values.
@@ -64,7 +64,7 @@ pub struct Converged {
     pub points: Vec<Option<Point>>,
     /// The fitted order of each series (label, fit).
     pub orders: Vec<(String, Option<OrderFit>)>,
-    /// One check per series.
+    /// One check per series, then one per declared agreement between two series.
     pub checks: Vec<Check>,
 }
 
@@ -103,9 +103,68 @@ pub fn finest_change(points: &[(usize, f64)]) -> Option<f64> {
     }
 }
 
+/// The finished (resolution, error) points of the series `label`.
+fn errors_of(points: &[Option<Point>], label: &str) -> Vec<(usize, f64)> {
+    points
+        .iter()
+        .flatten()
+        .filter(|p| p.series == label)
+        .map(|p| (p.resolution, p.error.unwrap_or(f64::NAN)))
+        .collect()
+}
+
 /// The check of each series: the error falls with resolution (the 95% interval of the order
-/// lies above 0), or what the series declares it should show.
+/// lies above 0), or what the series declares it should show; then, for each series that
+/// declares `agrees_with`, whether its errors lie within the stated fraction of the other's.
 pub fn checks(
+    study: &ConvergenceStudy,
+    points: &[Option<Point>],
+    orders: &[(String, Option<OrderFit>)],
+) -> Vec<Check> {
+    let mut checks = series_checks(study, points, orders);
+    checks.extend(agreement_checks(study, points));
+    checks
+}
+
+/// `agrees_with`: the largest relative gap between a series' errors and the other series'
+/// at the same resolution (power-law interpolated between its neighbours), against `within`.
+fn agreement_checks(study: &ConvergenceStudy, points: &[Option<Point>]) -> Vec<Check> {
+    let as_f64 = |v: Vec<(usize, f64)>| -> Vec<(f64, f64)> {
+        v.into_iter().map(|(r, e)| (r as f64, e)).collect()
+    };
+    study
+        .series()
+        .iter()
+        .filter_map(|s| s.agrees_with.as_ref().map(|g| (s, g)))
+        .map(|(s, g)| {
+            let this = as_f64(errors_of(points, &s.label));
+            let other = as_f64(errors_of(points, &g.series));
+            let gap = largest_gap(&this, &other);
+            let name = format!(
+                "convergence: `{}` within {}% of `{}` at each resolution",
+                s.label,
+                100.0 * g.within,
+                g.series
+            );
+            let seen = gap.map_or(
+                "no resolution of it lies in the other's range (fewer than two runs finished)"
+                    .to_string(),
+                |(e, r)| format!("largest gap {:.2}% at {r}", 100.0 * e),
+            );
+            Check::holds(
+                name,
+                gap.map(|x| x.0),
+                gap.is_some_and(|x| x.0 <= g.within),
+                format!(
+                    "{seen}; the other series' error read between its neighbouring resolutions as a power law; {}",
+                    g.reason
+                ),
+            )
+        })
+        .collect()
+}
+
+fn series_checks(
     study: &ConvergenceStudy,
     points: &[Option<Point>],
     orders: &[(String, Option<OrderFit>)],
@@ -137,13 +196,7 @@ pub fn checks(
                 )
                 .expected(fit.is_some() && !above_zero, &format!("{reason} ({shown})")),
                 Some(SeriesExpectation::Plateau { within, reason }) => {
-                    let errors: Vec<(usize, f64)> = points
-                        .iter()
-                        .flatten()
-                        .filter(|p| p.series == s.label)
-                        .map(|p| (p.resolution, p.error.unwrap_or(f64::NAN)))
-                        .collect();
-                    let change = finest_change(&errors);
+                    let change = finest_change(&errors_of(points, &s.label));
                     let seen = change.map_or("fewer than two runs finished".to_string(), |c| {
                         format!("finest pair {:.2}% apart; {shown}", 100.0 * c)
                     });
@@ -242,10 +295,11 @@ mod tests {
 
     #[test]
     fn finest_change_compares_the_two_finest_finished_runs() {
-        // Out of order, with a failed run at the finest resolution: the pair is 4 and 2.
+        // Out of order: the pair is 4 and 2.
         let pts = [(8, f64::NAN), (1, 1.0), (4, 0.0105), (2, 0.1)];
         let c = finest_change(&[pts[1], pts[3], pts[2]]).unwrap();
         assert!((c - (0.1 - 0.0105) / 0.0105).abs() < 1e-12);
+        // A failed run at the finest resolution is left out: the pair is still 4 and 2.
         let c = finest_change(&pts).unwrap();
         assert!((c - (0.1 - 0.0105) / 0.0105).abs() < 1e-12, "{c}");
         // A plateau that rises slightly still counts as a small change.
