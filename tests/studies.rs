@@ -238,6 +238,13 @@ fn bad_ladders_are_refused_with_the_field() {
             "series[0].agrees_with.series",
             "not another series",
         ),
+        (
+            format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a" }}, {{ "label": "b", "resolutions": [54, 72, 96, 128], "agrees_with": {{ "series": "a", "within": 0.2, "reason": "r" }} }}] }}"#
+            ),
+            "series[1].agrees_with.series",
+            "range 16…52",
+        ),
     ];
     for (text, field, reason) in cases {
         let (f, r) = convergence(&text).expect_err(&text);

@@ -315,6 +315,23 @@ pub fn load_convergence(
                     format!("`{}` is not another series of this study", g.series),
                 ));
             }
+            // The gap is read between the other series' neighbouring resolutions, so a ladder
+            // wholly outside the other's range would only fail after every run has finished.
+            let other = s.resolutions_of(series.iter().find(|b| b.label == g.series).unwrap());
+            let (lo, hi) = (
+                other.iter().min().copied().unwrap_or(0),
+                other.iter().max().copied().unwrap_or(0),
+            );
+            if !s.resolutions_of(a).iter().any(|&n| lo <= n && n <= hi) {
+                return Err(ConfigError::invalid(
+                    path,
+                    format!("series[{k}].agrees_with.series"),
+                    format!(
+                        "no resolution of this series lies in `{}`'s range {lo}…{hi}, so no error could be compared",
+                        g.series
+                    ),
+                ));
+            }
         }
         if a.label.trim().is_empty() {
             return Err(ConfigError::invalid(
