@@ -72,7 +72,6 @@ impl Protocol {
         source: &str,
         base: &Path,
     ) -> Result<Experiment, ConfigError> {
-        let text = value.to_string();
         let invalid = |(field, reason)| ConfigError::Invalid {
             path: source.to_string(),
             field,
@@ -80,19 +79,19 @@ impl Protocol {
         };
         Ok(match self {
             Self::TaylorGreen => {
-                let mut e: TaylorGreenExperiment = crate::config::parse(&text, source)?;
+                let mut e: TaylorGreenExperiment = crate::config::parse_value(value, source)?;
                 e.output.resolve(base);
                 v::taylor_green(&e).map_err(invalid)?;
                 Experiment::TaylorGreen(e)
             }
             Self::Saos => {
-                let mut e: SaosExperiment = crate::config::parse(&text, source)?;
+                let mut e: SaosExperiment = crate::config::parse_value(value, source)?;
                 e.output.resolve(base);
                 v::saos(&e).map_err(invalid)?;
                 Experiment::Saos(e)
             }
             Self::StaticDroplet | Self::OscillatingDroplet => {
-                let mut e: DropletExperiment = crate::config::parse(&text, source)?;
+                let mut e: DropletExperiment = crate::config::parse_value(value, source)?;
                 e.output.resolve(base);
                 let oscillating = self == Self::OscillatingDroplet;
                 v::droplet(&e, oscillating).map_err(invalid)?;
@@ -103,7 +102,7 @@ impl Protocol {
                 }
             }
             Self::Film => {
-                let mut e: FilmExperiment = crate::config::parse(&text, source)?;
+                let mut e: FilmExperiment = crate::config::parse_value(value, source)?;
                 e.output.resolve(base);
                 crate::config::film::validate(&e).map_err(invalid)?;
                 Experiment::Film(e)

@@ -22,6 +22,42 @@ fn a_drop_too_large_for_its_box_is_refused() {
 }
 
 #[test]
+fn radii_must_be_distinct_positive_and_belong_to_a_static_study() {
+    refused_by(
+        "droplet",
+        &DROP.replace("\"box\": 1.0", "\"box\": 1.0, \"radii\": [0.15, 0.2, 0.15]"),
+        "droplet.radii[2]",
+        "repeats droplet.radii[0]",
+    );
+    // The radius sets a study's resolution (R/L0) even when radii lists the runs.
+    refused_by(
+        "droplet",
+        &DROP.replace(
+            "\"radius\": 0.2, \"spacing\": 0.01, \"box\": 1.0",
+            "\"radius\": -5, \"spacing\": 0.01, \"box\": 1.0, \"radii\": [0.15]",
+        ),
+        "droplet.radius",
+        "must not be negative",
+    );
+    refused_by(
+        "oscillate",
+        &DROP.replace("\"box\": 1.0", "\"box\": 1.0, \"radii\": [0.2, -1]"),
+        "droplet.radii",
+        "one radius",
+    );
+}
+
+#[test]
+fn a_drop_without_viscosity_is_refused() {
+    refused_by(
+        "oscillate",
+        &DROP.replace("\"viscosity\": 0.05", "\"viscosity\": 0"),
+        "fluid.viscosity",
+        "runs away",
+    );
+}
+
+#[test]
 fn an_ellipse_turned_beyond_a_quarter_turn_is_refused() {
     refused_by(
         "oscillate",

@@ -165,6 +165,17 @@ fn bad_films_are_refused_by_name() {
             "film.width[0]",
             "whole number of spacings",
         ),
+        // 0.51 rounds to the same 16 rows as 0.5: one film run twice.
+        (
+            r#""thickness": [0.5, 0.51]"#,
+            "film.thickness[1]",
+            "repeats film.thickness[0]",
+        ),
+        (
+            r#""width": [0.25, 0.25]"#,
+            "film.width[1]",
+            "repeats film.width[0]",
+        ),
         (r#""disorder": 0.5"#, "film.disorder", "[0, 0.3]"),
         (r#""vacuum": 0.05"#, "film.vacuum", "kernel support"),
     ];

@@ -250,6 +250,11 @@ fn bad_maps_are_refused_with_the_field() {
     );
     refused(|v| v["grid"] = serde_json::json!([]), "grid", "empty");
     refused(
+        |v| v["grid"][1]["values"] = serde_json::json!([2, 3, 2]),
+        "grid[1].values[2]",
+        "repeats grid[1].values[0]",
+    );
+    refused(
         |v| v["grid"][0]["param"] = "viscosity".into(),
         "grid[0].param",
         "unknown variant",
@@ -364,4 +369,32 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
     assert_eq!(s.checks[0].verdict, rheo::results::Verdict::Answer);
     assert!(s.finding.unwrap().contains("outside the mapped region"));
     assert!(!out.join("tune.csv").exists(), "no run was made");
+    // A map that measured no σ cannot confirm a σ target: refused before any folder is made.
+    let mut record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("map.json")).unwrap()).unwrap();
+    record["map"]["measure"]["static_droplet"] = serde_json::Value::Null;
+    let saos_only = tmp.path().join("map_saos_only");
+    std::fs::create_dir_all(&saos_only).unwrap();
+    std::fs::write(saos_only.join("map.json"), record.to_string()).unwrap();
+    let f = tmp.path().join("no_sigma.json");
+    std::fs::write(
+        &f,
+        r#"{ "name": "no_sigma", "map": "map_saos_only", "target": { "modulus": 1, "sigma": 1 } }"#,
+    )
+    .unwrap();
+    let out = tmp.path().join("no_sigma");
+    let o = run(&[
+        "tune",
+        f.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let msg = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(
+        msg.contains("`map`") && msg.contains("measures sweep"),
+        "{msg}"
+    );
+    assert!(!out.exists(), "a refused tuning must not make its folder");
 }

@@ -51,7 +51,7 @@ pub struct Measurement {
     /// The experiment file.
     pub experiment: String,
     /// Merge patch applied to it first.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::patch::object")]
     pub patch: Option<Value>,
 }
 
@@ -269,6 +269,8 @@ pub fn load_map(path: &Path) -> Result<(PifMap, Vec<Vec<Experiment>>), ConfigErr
                 format!("holds {v}"),
             ));
         }
+        super::validate::distinct(&format!("grid[{k}].values"), &a.values, |x| x)
+            .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;
         if map.grid[..k].iter().any(|b| b.param == a.param) {
             return Err(ConfigError::invalid(
                 path,

@@ -5,6 +5,7 @@ pub mod film;
 pub mod map;
 pub mod memory;
 pub mod patch;
+mod strict_json;
 pub mod study;
 pub mod taylor_green;
 pub mod tune;
@@ -264,9 +265,25 @@ impl Default for ChecksConfig {
 pub struct OutputConfig {
     /// Results folder, relative to the experiment file's folder; default `reports/<name>`
     /// under the current directory.
+    #[serde(deserialize_with = "results_folder")]
     pub folder: Option<String>,
     /// Write a VTK particle snapshot every this many steps (none when absent).
     pub snapshot_every: Option<usize>,
+}
+
+/// A results folder that is a folder of its own: an empty path or `.` would be the experiment
+/// file's own folder, whose `runs/` and tables a run rewrites.
+fn results_folder<'de, D: Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+    let f = Option::<String>::deserialize(d)?;
+    if let Some(f) = &f {
+        let plain = f.trim().trim_end_matches(['/', '\\']);
+        if plain.is_empty() || plain == "." {
+            return Err(serde::de::Error::custom(format!(
+                "{f:?} is the experiment file's own folder; name a results folder of its own"
+            )));
+        }
+    }
+    Ok(f)
 }
 
 impl OutputConfig {
@@ -380,24 +397,45 @@ pub fn read<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, ConfigError>
         path: p.clone(),
         source,
     })?;
-    parse(&text, &p)
+    // A byte-order mark (some editors write one) is not part of the JSON (RFC 8259, 8.1).
+    parse(text.strip_prefix('\u{feff}').unwrap_or(&text), &p)
 }
 
-/// Parse JSON text into `T`, naming the offending field on error.
+/// Parse JSON text into `T`, naming the offending field on error: the text must be one JSON
+/// object with each key once and nothing after it (`strict_json`).
 pub fn parse<T: for<'de> Deserialize<'de>>(text: &str, path: &str) -> Result<T, ConfigError> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let field = e.path().to_string();
-        let inner = e.into_inner();
-        let message = if inner.is_syntax() || inner.is_eof() {
-            format!("malformed JSON: {inner}")
-        } else {
-            inner.to_string()
-        };
-        ConfigError::Parse {
+    if let Some((field, reason)) = strict_json::fault(text) {
+        return Err(ConfigError::Invalid {
             path: path.to_string(),
             field,
-            message,
-        }
-    })
+            reason,
+        });
+    }
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| parse_error(e, path))
+}
+
+/// Parse a JSON value built in memory (a file with patches merged) into `T`, naming the
+/// offending field; its messages carry no line and column, which would point into text the
+/// user never wrote.
+pub fn parse_value<T: for<'de> Deserialize<'de>>(
+    value: &serde_json::Value,
+    path: &str,
+) -> Result<T, ConfigError> {
+    serde_path_to_error::deserialize(value).map_err(|e| parse_error(e, path))
+}
+
+fn parse_error(e: serde_path_to_error::Error<serde_json::Error>, path: &str) -> ConfigError {
+    let field = e.path().to_string();
+    let inner = e.into_inner();
+    let message = if inner.is_syntax() || inner.is_eof() {
+        format!("malformed JSON: {inner}")
+    } else {
+        inner.to_string()
+    };
+    ConfigError::Parse {
+        path: path.to_string(),
+        field,
+        message,
+    }
 }

@@ -4,6 +4,7 @@
 //! refused with the field named, exactly as a bad file would be.
 
 use super::ConfigError;
+use serde::Deserialize;
 use serde_json::Value;
 use std::path::Path;
 
@@ -24,6 +25,18 @@ pub fn merge(target: &mut Value, patch: &Value) {
         } else {
             merge(t.entry(k.clone()).or_insert(Value::Null), v);
         }
+    }
+}
+
+/// A `patch` field: a JSON object of the fields it changes (or null), refused where it is
+/// read, since anything else would replace the whole experiment and be blamed on its file.
+pub fn object<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Value>, D::Error> {
+    let v = Option::<Value>::deserialize(d)?;
+    match &v {
+        None | Some(Value::Object(_)) | Some(Value::Null) => Ok(v),
+        Some(other) => Err(serde::de::Error::custom(format!(
+            "a merge patch is a JSON object {{…}} of the fields it changes, not {other}"
+        ))),
     }
 }
 

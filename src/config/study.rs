@@ -48,7 +48,7 @@ pub struct SeriesSpec {
     /// Legend label.
     pub label: String,
     /// Merge patch on the experiment (e.g. `{"solver": {"ppe_tolerance": 1e-4}}`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::patch::object")]
     pub patch: Option<Value>,
     /// What the series should show; it should converge when absent.
     #[serde(default)]
@@ -98,7 +98,7 @@ pub struct ConvergenceStudy {
     /// The experiment file it runs (relative to the study file's folder).
     pub experiment: String,
     /// Merge patch applied to every run (e.g. a shorter t_end or a single frequency).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::patch::object")]
     pub patch: Option<Value>,
     /// The error the order is fitted to (one of the case's metrics); the case's first if absent.
     #[serde(default)]
@@ -185,7 +185,7 @@ pub struct StabilityCase {
     /// The experiment file (relative to the study file's folder).
     pub experiment: String,
     /// Merge patch on it.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "super::patch::object")]
     pub patch: Option<Value>,
     /// Simulated time (time).
     pub duration: f64,

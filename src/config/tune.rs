@@ -152,13 +152,46 @@ pub fn load_tune(path: &Path, map: Option<&Path>) -> Result<PifTune, ConfigError
     }
     super::validate::threads_field("threads", t.threads)
         .map_err(|(f, r)| ConfigError::invalid(path, f, r))?;
-    if !Path::new(&t.map).join("map.json").is_file() {
+    let record = Path::new(&t.map).join("map.json");
+    if !record.is_file() {
         return Err(ConfigError::invalid(
             path,
             "map",
             format!(
                 "{} holds no map.json: run `rheo map` (or `rheo merge`) into it first",
                 t.map
+            ),
+        ));
+    }
+    // The map's own record says what it measured; tuning needs the rheology and σ.
+    #[derive(Deserialize)]
+    struct Held {
+        map: super::map::PifMap,
+    }
+    let held: Held = std::fs::read_to_string(&record)
+        .map_err(|e| e.to_string())
+        .and_then(|text| serde_json::from_str(&text).map_err(|e| e.to_string()))
+        .map_err(|e| {
+            ConfigError::invalid(
+                path,
+                "map",
+                format!("{} cannot be read as a map record: {e}", record.display()),
+            )
+        })?;
+    let m = &held.map.measure;
+    let sigma = m.film.is_some() || m.static_droplet.is_some() || m.oscillating_droplet.is_some();
+    if m.saos.is_none() || !sigma {
+        return Err(ConfigError::invalid(
+            path,
+            "map",
+            format!(
+                "{} measures {}: rheo tune confirms both the rheology and σ, so the map must measure saos and a film or a droplet",
+                t.map,
+                super::map::measurements(m)
+                    .iter()
+                    .map(|(k, _)| k.command())
+                    .collect::<Vec<_>>()
+                    .join(" and ")
             ),
         ));
     }

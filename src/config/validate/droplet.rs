@@ -11,7 +11,12 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     name(&e.name)?;
     dimension(e.dimension)?;
     positive("fluid.density", e.fluid.density)?;
-    non_negative("fluid.viscosity", e.fluid.viscosity)?;
+    positive("fluid.viscosity", e.fluid.viscosity).map_err(|(f, r)| {
+        (
+            f,
+            format!("{r}: a drop without viscosity runs away (its particle-scale capillary modes are undamped)"),
+        )
+    })?;
     if e.fluid.polymer.is_some() {
         return refuse(
             "fluid.polymer",
@@ -42,7 +47,15 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
         (true, Perturbation::Ellipse { amplitude, .. }) => 1.0 + amplitude.abs(),
         _ => 1.0,
     };
+    // The radius sets the resolution of a study's ladder (R/L0) even when `radii` lists the runs.
+    positive("droplet.radius", dr.radius)?;
     let mut radii = vec![("droplet.radius".to_string(), dr.radius)];
+    if oscillating && dr.radii.is_some() {
+        return refuse(
+            "droplet.radii",
+            "lists a static study's radii; an oscillating drop has the one radius droplet.radius (leave radii out)",
+        );
+    }
     if !oscillating {
         if let Some(list) = &dr.radii {
             if list.is_empty() {
@@ -51,6 +64,7 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
                     "needs at least one radius (or leave it out)",
                 );
             }
+            distinct("droplet.radii", list, |r| r)?;
             radii = list
                 .iter()
                 .enumerate()

@@ -118,10 +118,14 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
 
 /// Refuse a name that is not a plain folder name.
 pub fn name(name: &str) -> Result<(), Refusal> {
-    if name.trim().is_empty() || name.contains(['/', '\\']) || name.contains("..") {
+    if name.trim().is_empty()
+        || name.trim() == "."
+        || name.contains(['/', '\\'])
+        || name.contains("..")
+    {
         return refuse(
             "name",
-            "must be a non-empty folder name without '/', '\\' or '..'",
+            "must be a non-empty folder name, not '.', without '/', '\\' or '..' (it names the results folder under reports/)",
         );
     }
     Ok(())
@@ -167,6 +171,28 @@ fn threads(t: Option<usize>) -> Result<(), Refusal> {
 pub(super) fn concurrent(units: usize, threads: Option<usize>) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     units.min(threads.unwrap_or(cores)).max(1)
+}
+
+/// Refuse a list (`field`) in which a value repeats: each value is one run, and a repeat
+/// would run twice into one record and count twice in a fit. `key` is what makes two values
+/// the same run (the value itself, or what it rounds to).
+pub(crate) fn distinct(
+    field: &str,
+    values: &[f64],
+    key: impl Fn(f64) -> f64,
+) -> Result<(), Refusal> {
+    for (k, &x) in values.iter().enumerate() {
+        if let Some(j) = values[..k].iter().position(|&y| key(y) == key(x)) {
+            return refuse(
+                format!("{field}[{k}]"),
+                format!(
+                    "repeats {field}[{j}] ({x} and {}): each value is run once",
+                    values[j]
+                ),
+            );
+        }
+    }
+    Ok(())
 }
 
 pub(super) fn non_negative(field: &str, x: f64) -> Result<(), Refusal> {

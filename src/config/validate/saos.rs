@@ -110,6 +110,7 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
             for (k, &w) in v.iter().enumerate() {
                 positive(&format!("saos.omega[{k}]"), w)?;
             }
+            distinct("saos.omega", v, |w| w)?;
         }
         OmegaSpec::Range(OmegaRange { from, to, points }) => {
             positive("saos.omega.from", *from)?;
