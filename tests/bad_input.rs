@@ -105,6 +105,61 @@ fn malformed_json_is_refused() {
         "saos",
         "malformed JSON",
     );
+    // serde alone would run each of these: it ignores what follows the object, keeps the last
+    // of two equal keys, and reads an array's values as the fields in order.
+    refused(&format!("{GOOD} garbage ]]"), "`.`", "trailing characters");
+    refused(
+        &GOOD.replace(
+            "\"viscosity\": 0.1",
+            "\"viscosity\": 0.1, \"viscosity\": 0.2",
+        ),
+        "fluid.viscosity",
+        "given twice",
+    );
+    refused(
+        r#"["bad-input", 2, { "density": 1.0, "viscosity": 0.1 }]"#,
+        "`.`",
+        "not an array",
+    );
+}
+
+#[test]
+fn a_type_error_names_the_field_and_no_position_in_text_never_written() {
+    let (code, err, started) = common::refusal::run_command(
+        "sweep",
+        &GOOD.replace("\"periods\": 2,", "\"periods\": \"two\","),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(!started);
+    assert!(
+        err.contains("saos.periods") && err.contains("invalid type"),
+        "{err}"
+    );
+    // The file is parsed into a value before its type is read, so a line and column would
+    // point into that value's text, not the file.
+    assert!(!err.contains("line 1 column"), "{err}");
+}
+
+#[test]
+fn repeated_frequencies_are_refused() {
+    refused(
+        &GOOD.replace("[1.0, 3.0]", "[1.0, 3.0, 1.0]"),
+        "saos.omega[2]",
+        "repeats saos.omega[0]",
+    );
+}
+
+#[test]
+fn a_results_folder_must_be_a_folder_of_its_own() {
+    refused(&GOOD.replace("\"bad-input\"", "\".\""), "name", "not '.'");
+    refused(
+        &GOOD.replace(
+            "\"name\": \"bad-input\",",
+            "\"name\": \"bad-input\", \"output\": { \"folder\": \"\" },",
+        ),
+        "output.folder",
+        "the experiment file's own folder",
+    );
 }
 
 #[test]
@@ -415,7 +470,8 @@ fn bench_refuses_bad_and_conflicting_flags() {
 }
 
 /// Exit code 2 is a refused input and nothing else: a run that cannot write its results
-/// (the output folder is a file) exits 3.
+/// (the output folder is a file) exits 3; `rheo report` on a folder that is not there is a
+/// refused argument.
 #[test]
 fn failures_that_are_not_refusals_have_their_own_exit_code() {
     let (dir, file, _) = experiment(GOOD);
@@ -428,8 +484,20 @@ fn failures_that_are_not_refusals_have_their_own_exit_code() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // Naming a folder that is not there is a bad argument, refused like a bad file.
     let r = common::rheo(&["report", dir.path().join("missing").to_str().unwrap()]);
-    assert_eq!(r.status.code(), Some(3));
+    assert_eq!(r.status.code(), Some(2));
+    // A link back to a parent folder is not followed (it was walked for ever).
+    let tree = dir.path().join("tree");
+    std::fs::create_dir_all(tree.join("a")).unwrap();
+    std::os::unix::fs::symlink(&tree, tree.join("a/loop")).unwrap();
+    let r = common::rheo(&["report", tree.to_str().unwrap()]);
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
 }
 
 /// Every long-running command takes the same flags.

@@ -152,3 +152,54 @@ fn resume_into_another_experiments_folder_is_refused() {
         String::from_utf8_lossy(&t.stderr)
     );
 }
+
+/// What `--resume` cannot attribute to this experiment is refused (exit 2) and left as it was:
+/// records with no `run.json`, a `run.json` that does not parse, a map's folder. A fresh run
+/// clears only its own records, not other files in `runs/`.
+#[test]
+fn resume_refuses_records_it_cannot_attribute_and_a_fresh_run_keeps_other_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("sweep.json");
+    let small = SWEEP
+        .replace("[8.0, 9.0, 10.0, 11.0, 12.0]", "[30.0]")
+        .replace("[32, 32]", "[16, 16]");
+    std::fs::write(&file, &small).unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(out.join("runs")).unwrap();
+    std::fs::write(out.join("runs/notes.txt"), "mine").unwrap();
+    let o = common::run("sweep", &file, &out, &[]);
+    assert!(matches!(o.status.code(), Some(0 | 1)));
+    assert_eq!(
+        std::fs::read_to_string(out.join("runs/notes.txt")).unwrap(),
+        "mine",
+        "a fresh run removed a file that was not its record"
+    );
+    let refused = |why: &str| {
+        let r = resume(&file, &out, &[]);
+        let err = String::from_utf8_lossy(&r.stderr).into_owned();
+        assert_eq!(r.status.code(), Some(2), "{why}: {err}");
+        err
+    };
+    let identity = std::fs::read_to_string(out.join("run.json")).unwrap();
+    std::fs::remove_file(out.join("run.json")).unwrap();
+    let err = refused("records without run.json");
+    assert!(err.contains("no file saying which experiment"), "{err}");
+    assert!(
+        !out.join("run.json").exists(),
+        "the refusal wrote an identity"
+    );
+    std::fs::write(out.join("run.json"), &identity[..identity.len() / 2]).unwrap();
+    let err = refused("a truncated run.json");
+    assert!(err.contains("run.json"), "{err}");
+    std::fs::write(out.join("run.json"), &identity).unwrap();
+    std::fs::write(out.join("map.json"), "{}").unwrap();
+    let err = refused("a map's folder");
+    assert!(err.contains("map.json"), "{err}");
+    std::fs::remove_file(out.join("map.json")).unwrap();
+    let r = resume(&file, &out, &[]);
+    assert!(
+        matches!(r.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+}

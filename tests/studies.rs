@@ -205,6 +205,13 @@ fn bad_ladders_are_refused_with_the_field() {
         ),
         (
             format!(
+                r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a", "patch": [1] }}] }}"#
+            ),
+            "series[0].patch",
+            "a merge patch is a JSON object",
+        ),
+        (
+            format!(
                 r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52], "series": [{{ "label": "a", "expect": {{ "outcome": "diverges" }} }}] }}"#
             ),
             "series[0].expect",
@@ -253,6 +260,12 @@ fn bad_ladders_are_refused_with_the_field() {
             "{text}\n→ field `{f}`: {r}"
         );
     }
+}
+
+#[test]
+fn a_byte_order_mark_before_the_json_is_not_an_error() {
+    let text = format!(r#"{{ "name": "c", {TG}, "resolutions": [16, 24, 36, 52] }}"#);
+    assert_eq!(convergence(&format!("\u{feff}{text}")), Ok(()));
 }
 
 fn stability(cases: &str) -> Result<(), (String, String)> {
@@ -434,4 +447,25 @@ fn a_study_resolves_its_experiment_against_its_own_folder() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // A multiple of a limit the scene does not have (the vortex has no body force) runs
+    // nothing, and that is the file's fault, not a case that "stopped with a diagnostic".
+    std::fs::write(
+        &cases,
+        r#"{ "name": "s", "cases": [ { "name": "a", "case": "taylor_green", "experiment": "vortex.json", "duration": 0.002, "dt": { "limit": "body", "factor": 2 } } ] }"#,
+    )
+    .unwrap();
+    let out = elsewhere.path().join("out-body");
+    let o = common::rheo(&[
+        "stability",
+        cases.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let s = common::summary(&out);
+    assert_eq!(s.checks.len(), 1);
+    assert_eq!(s.checks[0].verdict, rheo::results::Verdict::Fail);
+    let note = s.checks[0].note.clone().unwrap_or_default();
+    assert!(note.contains("did not run"), "{note}");
 }

@@ -56,6 +56,8 @@ impl From<anyhow::Error> for CliError {
         // A resume into another experiment's folder is a refusal of the input, like a bad file.
         if e.downcast_ref::<crate::output::store::ResumeMismatch>()
             .is_some()
+            || e.downcast_ref::<crate::output::store::ResumeRefused>()
+                .is_some()
             || e.downcast_ref::<ConfigError>().is_some()
         {
             Self::Refused(format!("{e:#}"))
@@ -211,6 +213,12 @@ fn install_interrupt() {
 
 /// Write the report of `root` and say where it went.
 fn report(root: &Path) -> Result<(), CliError> {
+    if !root.is_dir() {
+        return Err(CliError::Refused(format!(
+            "rheo report: {} is not a folder (name the folder that holds the results folders)",
+            root.display()
+        )));
+    }
     let w = crate::report::write(root).map_err(CliError::Failed)?;
     for s in &w.skipped {
         eprintln!("warning: left out of the report: {s}");

@@ -40,10 +40,15 @@ pub fn read_record(dir: &Path) -> Result<MapRecord> {
 /// old point records are cleared. Returns the point store.
 pub fn open(dir: &Path, record: &MapRecord, resume: bool) -> Result<FolderStore> {
     let file = dir.join("map.json");
-    if resume && file.exists() {
-        let old = read_record(dir)?;
-        if !same_map(&old.map, &record.map) {
-            bail!(super::store::ResumeMismatch(dir.display().to_string()));
+    if resume {
+        super::store::refuse_other_kind(dir, "run.json", "an experiment's or a study's")?;
+        if file.exists() {
+            let old: MapRecord = super::store::read_identity(&file)?;
+            if !same_map(&old.map, &record.map) {
+                bail!(super::store::ResumeMismatch(dir.display().to_string()));
+            }
+        } else {
+            super::store::refuse_unowned(dir, &dir.join("points"))?;
         }
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -39,12 +39,30 @@ impl FolderStore {
             .collect()
     }
 
-    /// Forget every record (a fresh run owns its folder).
+    /// Whether the folder holds any record.
+    pub fn has_records(&self) -> bool {
+        std::fs::read_dir(&self.folder).is_ok_and(|d| {
+            d.filter_map(|e| e.ok())
+                .any(|e| e.path().extension().is_some_and(|x| x == "msgpack"))
+        })
+    }
+
+    /// Forget every record (a fresh run owns its records); files of other names in the folder
+    /// are not rheo's, so they stay.
     pub fn clear(&self) -> Result<()> {
-        std::fs::remove_dir_all(&self.folder)
-            .with_context(|| format!("clearing {}", self.folder.display()))?;
-        std::fs::create_dir_all(&self.folder)
-            .with_context(|| format!("creating {}", self.folder.display()))
+        let listing = std::fs::read_dir(&self.folder)
+            .with_context(|| format!("listing {}", self.folder.display()))?;
+        for entry in listing.filter_map(|e| e.ok()) {
+            let path = entry.path();
+            let name = entry.file_name();
+            let name = name.to_string_lossy();
+            let record = name.ends_with(".msgpack") || name.ends_with(".msgpack.partial");
+            if record && entry.file_type().is_ok_and(|t| t.is_file()) {
+                std::fs::remove_file(&path)
+                    .with_context(|| format!("clearing {}", path.display()))?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -87,17 +105,20 @@ impl RunIdentity {
 /// cleared so they cannot mix with the new ones. Returns the record store.
 pub fn open(dir: &Path, identity: &RunIdentity, resume: bool) -> Result<FolderStore> {
     let marker = dir.join("run.json");
-    if resume && marker.exists() {
-        let text = std::fs::read_to_string(&marker)
-            .with_context(|| format!("reading {}", marker.display()))?;
-        let old: RunIdentity =
-            serde_json::from_str(&text).with_context(|| format!("parsing {}", marker.display()))?;
-        if &old != identity {
-            bail!(ResumeMismatch(dir.display().to_string()));
+    let runs = dir.join("runs");
+    if resume {
+        refuse_other_kind(dir, "map.json", "a PIF map's")?;
+        if marker.exists() {
+            let old: RunIdentity = read_identity(&marker)?;
+            if &old != identity {
+                bail!(ResumeMismatch(dir.display().to_string()));
+            }
+        } else {
+            refuse_unowned(dir, &runs)?;
         }
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let store = FolderStore::new(&dir.join("runs"))?;
+    let store = FolderStore::new(&runs)?;
     if !resume {
         store.clear()?;
     }
@@ -105,7 +126,55 @@ pub fn open(dir: &Path, identity: &RunIdentity, resume: bool) -> Result<FolderSt
     Ok(store)
 }
 
+/// The identity in `marker`; one that cannot be read or parsed cannot be resumed.
+pub fn read_identity<T: for<'de> serde::Deserialize<'de>>(marker: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(marker).map_err(|e| {
+        anyhow::anyhow!(ResumeRefused(format!(
+            "cannot read {}: {e}",
+            marker.display()
+        )))
+    })?;
+    serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!(ResumeRefused(format!(
+            "{} is not a record of what wrote the folder ({e}); rerun without --resume or choose another --out",
+            marker.display()
+        )))
+    })
+}
+
+/// `--resume` into `dir` when records lie in `records` but nothing says what wrote them: they
+/// may be another experiment's, so they are not taken.
+pub fn refuse_unowned(dir: &Path, records: &Path) -> Result<()> {
+    let held = std::fs::read_dir(records).is_ok_and(|d| {
+        d.filter_map(|e| e.ok())
+            .any(|e| e.path().extension().is_some_and(|x| x == "msgpack"))
+    });
+    if held {
+        bail!(ResumeRefused(format!(
+            "{} holds records but no file saying which experiment wrote them, so they could be another's; rerun without --resume or choose another --out",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// `--resume` into `dir` when it holds `marker`, the marker of another kind of results folder.
+pub fn refuse_other_kind(dir: &Path, marker: &str, kind: &str) -> Result<()> {
+    if dir.join(marker).exists() {
+        bail!(ResumeRefused(format!(
+            "{} is {kind} results folder ({marker}), not this command's; choose another --out",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 /// `--resume` pointed at a folder another experiment wrote.
 #[derive(Debug, thiserror::Error)]
 #[error("--resume: {0} holds the records of a different experiment (or another version of this one); resume only the experiment that wrote them, or choose another --out")]
 pub struct ResumeMismatch(pub String);
+
+/// `--resume` pointed at a folder whose records cannot be attributed to this experiment.
+#[derive(Debug, thiserror::Error)]
+#[error("--resume: {0}")]
+pub struct ResumeRefused(pub String);

@@ -177,9 +177,10 @@ pub fn gather(root: &Path) -> Result<(Vec<Entry>, Vec<String>)> {
             continue;
         }
         for e in std::fs::read_dir(&d).with_context(|| format!("listing {}", d.display()))? {
-            let p = e?.path();
-            if p.is_dir() {
-                stack.push(p);
+            let e = e?;
+            // Not through symbolic links: one to a parent folder would be walked for ever.
+            if e.file_type()?.is_dir() {
+                stack.push(e.path());
             }
         }
     }

@@ -24,6 +24,10 @@ pub struct CaseResult {
     pub stable: bool,
     /// The diagnostic that stopped it.
     pub diagnostic: Option<String>,
+    /// It asked for a multiple of a limit that does not apply in its scene, so it did not
+    /// run: a fault of the file, which no expectation can make a pass.
+    #[serde(default)]
+    pub inapplicable: bool,
     /// Time it stopped at (or reached) (time).
     pub t_end: f64,
     /// Its duration (time).
@@ -147,8 +151,9 @@ fn drive<const D: usize>(
         ctx.report(&case.name, sim.t(), case.duration, "stepping");
         Flow::Continue
     };
-    let diagnostic = crate::protocols::drive(&mut sim, &mut rule, &mut [&mut observe], None, ctx)
-        .or(rule.refused.take());
+    let diagnostic = crate::protocols::drive(&mut sim, &mut rule, &mut [&mut observe], None, ctx);
+    let inapplicable = diagnostic.is_none() && rule.refused.is_some();
+    let diagnostic = diagnostic.or(rule.refused.take());
     let (limits, binding, ratio) =
         rule.first
             .take()
@@ -157,6 +162,7 @@ fn drive<const D: usize>(
         name: case.name.clone(),
         stable: diagnostic.is_none(),
         diagnostic,
+        inapplicable,
         t_end: sim.t(),
         duration: case.duration,
         max_step_displacement_over_h: max_disp,
@@ -236,6 +242,14 @@ pub fn check(case: &StabilityCase, r: &CaseResult) -> Check {
         Some(d) => format!("stopped: {d}"),
         None => "ran to its duration".into(),
     };
+    if r.inapplicable {
+        return Check::holds(
+            format!("stability: `{}` can run as its file asks", r.name),
+            None,
+            false,
+            format!("it did not run: {what}; choose a limit that applies (cases[].dt.limit)"),
+        );
+    }
     match case.expect {
         None => Check::holds(
             format!(
