@@ -175,7 +175,10 @@ impl LeastSquaresProblem<f64, Dyn, U5> for DampedProblem<'_> {
 }
 
 /// Fit a damped cosine to (t, y) by Levenberg–Marquardt, started from the FFT frequency and
-/// the linear least-squares amplitude and phase at that frequency. Needs about a period of data.
+/// the linear least-squares amplitude and phase at that frequency. None when it does not
+/// converge or when the record is shorter than the period it finds: a clean fraction of a
+/// period can be fitted exactly, but a simulated one (surface noise, the release transient)
+/// constrains a curvature more than a period (a drop run for 0.08 periods gave 4.7·10⁶).
 pub fn fit_damped_cosine(t: &[f64], y: &[f64]) -> Option<DampedCosine> {
     let omega0 = fft_omega(t, y)?;
     let t0 = t[0];
@@ -213,6 +216,9 @@ pub fn fit_damped_cosine(t: &[f64], y: &[f64]) -> Option<DampedCosine> {
         m.omega = -m.omega;
         m.phase = -m.phase;
     }
+    if 2.0 * PI / m.omega > span {
+        return None;
+    }
     // Back to the caller's time origin.
     m.amplitude *= (m.rate * t0).exp();
     m.phase -= m.omega * t0;
@@ -245,6 +251,22 @@ mod tests {
         let p3: Vec<f64> = r.iter().map(|r| -0.1 + laplace_jump(3, 0.7, *r)).collect();
         let (_, s3) = fit_inverse_radius(3, &r, &p3).unwrap();
         assert_relative_eq!(s3, 0.7, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_record_shorter_than_a_period_is_no_measurement() {
+        let y = |t: f64| 0.08 * (-4.0 * t).exp() * (27.0 * t + 0.7).cos();
+        // A third of the period 2π/27 = 0.233 (which this clean signal would fit exactly, so
+        // only the rule refuses it), then two periods.
+        for (span, measured) in [(0.078, false), (0.47, true)] {
+            let t: Vec<f64> = (0..400).map(|k| span * k as f64 / 399.0).collect();
+            let v: Vec<f64> = t.iter().map(|&t| y(t)).collect();
+            let f = fit_damped_cosine(&t, &v);
+            assert_eq!(f.is_some(), measured, "span {span}: {f:?}");
+            if let Some(f) = f {
+                assert_relative_eq!(f.omega, 27.0, max_relative = 1e-6);
+            }
+        }
     }
 
     #[test]

@@ -137,7 +137,7 @@ pub fn run<const D: usize>(exp: &DropletExperiment, ctx: &RunContext<'_>) -> Osc
     let fit = fit_damped_cosine(&t, &y);
     let failure = failure.or_else(|| {
         fit.is_none()
-            .then(|| "the damped-cosine fit of the deformation did not converge".into())
+            .then(|| "the damped-cosine fit of the deformation did not converge, or the record is shorter than the period it finds".into())
     });
     OscillatingRun {
         radius: r_eq,
