@@ -178,6 +178,7 @@ fn bad_films_are_refused_by_name() {
         ),
         (r#""disorder": 0.5"#, "film.disorder", "[0, 0.3]"),
         (r#""vacuum": 0.05"#, "film.vacuum", "kernel support"),
+        (r#""vacuum": 1e15"#, "film.vacuum", "10⁹ film spacings"),
     ];
     let dir = tempfile::tempdir().unwrap();
     let check = |text: String, field: &str, reason: &str| {

@@ -340,6 +340,19 @@ fn bad_taylor_green_files_are_refused_with_the_field() {
             r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 0.1, "lattice_offset": -0.25 }"#,
             "lattice_offset",
         ),
+        // At Re 100 the vortex is 10⁻¹² of its start by t = 35.0; at Re 10⁻³⁰⁰ at once.
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 36 }"#,
+            "t_end",
+        ),
+        (
+            r#"{ "name": "t", "reynolds": 1e-300, "particles": 32, "t_end": 0.1 }"#,
+            "t_end",
+        ),
+        (
+            r#"{ "name": "t", "reynolds": 100, "particles": 32, "t_end": 0.1, "solver": { "dt": 1e-300 } }"#,
+            "solver.dt",
+        ),
     ];
     for (text, field) in cases {
         let (_d, f) = write(text);

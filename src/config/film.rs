@@ -395,6 +395,14 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
                 format!("{gap} is not wider than the kernel support 2h = {support:.4e}: the film's two surfaces would meet through the periodic box"),
             );
         }
+        // Coordinates across a box of 10⁹ spacings keep about 10⁻⁷ of a spacing in double
+        // precision; a vacuum of 10¹⁵ gave σ 56 times too large, with P_N = 0.
+        if gap > 1e9 * f.spacing {
+            return v::refuse(
+                "film.vacuum",
+                format!("{gap} is more than 10⁹ film spacings: across such a box double precision cannot place the particles, and a vacuum far beyond the kernel support changes nothing"),
+            );
+        }
     }
     if !(f.disorder.is_finite() && (0.0..=0.3).contains(&f.disorder)) {
         return v::refuse(

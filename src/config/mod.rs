@@ -426,7 +426,11 @@ pub fn parse_value<T: for<'de> Deserialize<'de>>(
 }
 
 fn parse_error(e: serde_path_to_error::Error<serde_json::Error>, path: &str) -> ConfigError {
-    let field = e.path().to_string();
+    // serde_path_to_error writes `?` where a syntax error leaves no field: name the document.
+    let field = match e.path().to_string() {
+        f if f == "?" => ".".to_string(),
+        f => f,
+    };
     let inner = e.into_inner();
     let message = if inner.is_syntax() || inner.is_eof() {
         format!("malformed JSON: {inner}")

@@ -213,6 +213,16 @@ pub fn taylor_green(e: &TaylorGreenExperiment) -> Result<(), Refusal> {
         );
     }
     positive("t_end", e.t_end)?;
+    // The vortex decays as e^{−8π² t/Re}: below 10⁻¹² of its start its errors would be
+    // relative to round-off.
+    let decay = 8.0 * std::f64::consts::PI.powi(2) / e.reynolds;
+    let longest = 12.0 * std::f64::consts::LN_10 / decay;
+    if e.t_end > longest {
+        return refuse(
+            "t_end",
+            format!("{} is past the time at which the vortex has decayed to 10⁻¹² of its start (e^(−8π² t/Re), t = {longest:.4e} at Re = {}): its errors would be relative to round-off", e.t_end, e.reynolds),
+        );
+    }
     if !(0.0..1.0).contains(&e.lattice_offset) {
         return refuse(
             "lattice_offset",
@@ -231,6 +241,15 @@ pub fn taylor_green(e: &TaylorGreenExperiment) -> Result<(), Refusal> {
         );
     }
     solver(&e.solver)?;
+    if let Some(dt) = e.solver.dt {
+        let steps = e.t_end / dt;
+        if steps > 1e9 {
+            return refuse(
+                "solver.dt",
+                format!("{dt} takes t_end / dt = {steps:.3e} steps, more than 10⁹"),
+            );
+        }
+    }
     if e.step_halving && e.solver.dt.is_none() {
         // With steps chosen by the CFL limits the two runs' steps are not in the ratio 2.
         return refuse(
