@@ -68,6 +68,17 @@ fn run(args: &[&str]) -> std::process::Output {
     o
 }
 
+/// `rheo <command> FILE --quiet --out OUT`.
+fn run_into(command: &str, file: &Path, out: &Path) -> std::process::Output {
+    run(&[
+        command,
+        file.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
 fn rows(dir: &Path) -> Vec<MapRow> {
     read_points(dir)
         .unwrap()
@@ -301,13 +312,7 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
     let file = tmp.path().join("map.json");
     std::fs::write(&file, v.to_string()).unwrap();
     let dir = tmp.path().join("map");
-    let o = run(&[
-        "map",
-        file.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let o = run_into("map", &file, &dir);
     assert!(o.status.success());
     let all = rows(&dir);
     assert!(all.iter().all(|r| r.status == "ok"));
@@ -336,13 +341,7 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
         )
         .unwrap();
         let out = tmp.path().join(name);
-        let o = run(&[
-            "tune",
-            f.to_str().unwrap(),
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = run_into("tune", &f, &out);
         (o, common::summary(&out), out)
     };
     let (o, s, out) = tune(target, "inside");
@@ -383,13 +382,7 @@ fn tune_reaches_an_interior_target_and_refuses_to_extrapolate() {
     )
     .unwrap();
     let out = tmp.path().join("no_sigma");
-    let o = run(&[
-        "tune",
-        f.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run_into("tune", &f, &out);
     let msg = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{msg}");
     assert!(
