@@ -147,6 +147,47 @@ fn repeated_frequencies_are_refused() {
         "saos.omega[2]",
         "repeats saos.omega[0]",
     );
+    refused(
+        &GOOD.replace("[1.0, 3.0]", "[10, 1e1]"),
+        "saos.omega[1]",
+        "repeats saos.omega[0]",
+    );
+    refused(
+        &GOOD.replace("[1.0, 3.0]", r#"{"from": 10, "to": 10, "points": 3}"#),
+        "saos.omega.points",
+        "one frequency run 3 times",
+    );
+}
+
+#[test]
+fn runs_that_could_not_end_are_refused() {
+    refused(
+        &GOOD.replace("\"periods\": 2,", "\"periods\": 18446744073709551615,"),
+        "saos.periods",
+        "more than 10⁹",
+    );
+    refused(
+        &GOOD.replace(
+            "\"transient_periods\": 1 }",
+            "\"transient_periods\": 1 }, \"solver\": { \"cfl\": 1e-60 }",
+        ),
+        "solver.cfl",
+        "below 10⁻⁴",
+    );
+}
+
+#[test]
+fn a_folder_of_input_files_is_not_a_results_folder() {
+    let (dir, file, _) = experiment(GOOD);
+    // `--out` at the experiment file's own folder, which holds e.json.
+    let o = rheo_sweep(&file, dir.path(), &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("holds input files (e.json)"), "{err}");
+    assert!(
+        !dir.path().join("runs").exists(),
+        "the refusal wrote into the folder"
+    );
 }
 
 #[test]

@@ -172,7 +172,7 @@ fn bad_films_are_refused_by_name() {
             "repeats film.thickness[0]",
         ),
         (
-            r#""width": [0.25, 0.25]"#,
+            r#""width": [0.25, 0.2500001]"#,
             "film.width[1]",
             "repeats film.width[0]",
         ),

@@ -460,6 +460,30 @@ fn a_study_resolves_its_experiment_against_its_own_folder() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // A resume after the experiment file changed is refused: the kept case ran the old vortex.
+    let vortex = dir.path().join("vortex.json");
+    let text = std::fs::read_to_string(&vortex).unwrap();
+    std::fs::write(
+        &vortex,
+        text.replace("\"reynolds\": 100", "\"reynolds\": 10"),
+    )
+    .unwrap();
+    let resume = |expected: i32| {
+        let o = common::rheo(&[
+            "stability",
+            cases.to_str().unwrap(),
+            "--quiet",
+            "--resume",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(expected), "{err}");
+        err
+    };
+    assert!(resume(2).contains("different experiment"));
+    std::fs::write(&vortex, &text).unwrap();
+    resume(0);
     // A multiple of a limit the scene does not have (the vortex has no body force) runs
     // nothing, and that is the file's fault, not a case that "stopped with a diagnostic".
     std::fs::write(

@@ -45,6 +45,12 @@ pub fn map(args: &RunArgs, shard: Option<Shard>) -> Outcome {
         (None, None) => results_folder(&m.name, m.output.folder.as_deref(), None),
     };
     let base = crate::config::base_dir(&args.file);
+    let sources = output::store::sources(
+        &crate::config::map::measurements(&m.measure)
+            .iter()
+            .map(|(_, meas)| crate::config::resolve(&base, &meas.experiment))
+            .collect::<Vec<_>>(),
+    );
     let record = MapRecord {
         file: args.file.display().to_string(),
         base: std::fs::canonicalize(&base)
@@ -52,6 +58,7 @@ pub fn map(args: &RunArgs, shard: Option<Shard>) -> Outcome {
             .display()
             .to_string(),
         map: m.clone(),
+        sources,
     };
     let store = output::map::open(&dir, &record, args.resume)?;
     let points: Vec<_> = m

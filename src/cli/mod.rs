@@ -58,6 +58,8 @@ impl From<anyhow::Error> for CliError {
             .is_some()
             || e.downcast_ref::<crate::output::store::ResumeRefused>()
                 .is_some()
+            || e.downcast_ref::<crate::output::store::OutRefused>()
+                .is_some()
             || e.downcast_ref::<ConfigError>().is_some()
         {
             Self::Refused(format!("{e:#}"))

@@ -12,17 +12,29 @@ use crate::results::{Check, CostTotals, Summary};
 use crate::studies::{converge, stability};
 use std::path::Path;
 
-/// The folder and records of a study named `name`, with its configuration as parsed.
-fn prepare(
+/// The folder and records of a study named `name`, with its configuration as parsed; its
+/// identity holds the experiment files it runs (`experiments`, relative to the study file's
+/// folder) as well, so that a resume after one of them changed is refused.
+fn prepare<'a>(
     name: &str,
     output: &OutputConfig,
     config: &impl serde::Serialize,
+    experiments: impl IntoIterator<Item = &'a String>,
     command: &str,
     args: &RunArgs,
 ) -> Result<(Setup, serde_json::Value), CliError> {
     let dir = results_folder(name, output.folder.as_deref(), args.common.out.as_deref());
     let config = serde_json::to_value(config).map_err(anyhow::Error::from)?;
-    Ok((Setup::new(dir, command, config.clone(), args)?, config))
+    let base = crate::config::base_dir(&args.file);
+    let files: Vec<_> = experiments
+        .into_iter()
+        .map(|e| crate::config::resolve(&base, e))
+        .collect();
+    let mut identity = config.clone();
+    if let Some(m) = identity.as_object_mut() {
+        m.insert("experiment_files".into(), output::store::sources(&files));
+    }
+    Ok((Setup::new(dir, command, identity, args)?, config))
 }
 
 fn finish(summary: Summary, dir: &Path, args: &RunArgs) -> Outcome {
@@ -38,7 +50,14 @@ fn finish(summary: Summary, dir: &Path, args: &RunArgs) -> Outcome {
 pub fn converge(args: &RunArgs) -> Outcome {
     let (mut study, exps) = load_convergence(&args.file)?;
     study.threads = threads(args.common.threads).or(study.threads);
-    let (setup, config) = prepare(&study.name, &study.output, &study, "converge", args)?;
+    let (setup, config) = prepare(
+        &study.name,
+        &study.output,
+        &study,
+        [&study.experiment],
+        "converge",
+        args,
+    )?;
     let dir = setup.dir.clone();
     let mut so_far: Vec<converge::Point> = Vec::new();
     let mut write_error = None;
@@ -118,7 +137,14 @@ fn print_ladder(
 pub fn stability(args: &RunArgs) -> Outcome {
     let (mut study, exps) = load_stability(&args.file)?;
     study.threads = threads(args.common.threads).or(study.threads);
-    let (setup, config) = prepare(&study.name, &study.output, &study, "stability", args)?;
+    let (setup, config) = prepare(
+        &study.name,
+        &study.output,
+        &study,
+        study.cases.iter().map(|c| &c.experiment),
+        "stability",
+        args,
+    )?;
     let dir = setup.dir.clone();
     let mut so_far: Vec<stability::CaseResult> = Vec::new();
     let mut write_error = None;

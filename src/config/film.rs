@@ -367,9 +367,10 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
             );
         }
     }
-    // Thicknesses are rounded to whole rows, so two that round alike are one film.
+    // Thicknesses are rounded to whole rows and widths to whole columns, so two that round
+    // alike are one film.
     v::distinct("film.thickness", &f.thickness, |h| (h / f.spacing).round())?;
-    v::distinct("film.width", &f.width, |w| w)?;
+    v::distinct("film.width", &f.width, |w| (w / f.spacing).round())?;
     for (k, &w) in f.width.iter().enumerate() {
         let field = format!("film.width[{k}]");
         v::positive(&field, w)?;

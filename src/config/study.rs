@@ -466,6 +466,14 @@ pub fn load_stability(path: &Path) -> Result<(StabilityStudy, Vec<Experiment>), 
                 "must be non-empty and unique",
             ));
         }
+        // It names the case's series file (`series/energy_<name>.csv`).
+        if c.name.contains(['/', '\\']) || c.name.contains("..") {
+            return Err(ConfigError::invalid(
+                path,
+                format!("cases[{k}].name"),
+                "must not hold '/', '\\' or '..': it names the case's series file",
+            ));
+        }
         if !(c.duration.is_finite() && c.duration > 0.0) {
             return Err(ConfigError::invalid(
                 path,

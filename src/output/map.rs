@@ -19,16 +19,17 @@ pub fn read_json<T: for<'de> serde::Deserialize<'de>>(path: &Path) -> Result<T> 
     serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
 }
 
-/// Whether two maps are the same map: equal but for the fields that do not change results
-/// (`threads`, `output`), so a resume or a shard may use other threads.
-pub fn same_map(a: &crate::config::map::PifMap, b: &crate::config::map::PifMap) -> bool {
+/// Whether two records are of the same map: equal but for the fields that do not change
+/// results (`threads`, `output`), so a resume or a shard may use other threads, and run on
+/// the same experiment files.
+pub fn same_map(a: &MapRecord, b: &MapRecord) -> bool {
     let plain = |m: &crate::config::map::PifMap| {
         let mut m = m.clone();
         m.threads = None;
         m.output = Default::default();
         m
     };
-    plain(a) == plain(b)
+    plain(&a.map) == plain(&b.map) && a.sources == b.sources
 }
 
 /// The map record of a folder.
@@ -40,11 +41,12 @@ pub fn read_record(dir: &Path) -> Result<MapRecord> {
 /// old point records are cleared. Returns the point store.
 pub fn open(dir: &Path, record: &MapRecord, resume: bool) -> Result<FolderStore> {
     let file = dir.join("map.json");
+    super::store::refuse_input_folder(dir)?;
     if resume {
         super::store::refuse_other_kind(dir, "run.json", "an experiment's or a study's")?;
         if file.exists() {
             let old: MapRecord = super::store::read_identity(&file)?;
-            if !same_map(&old.map, &record.map) {
+            if !same_map(&old, record) {
                 bail!(super::store::ResumeMismatch(dir.display().to_string()));
             }
         } else {
@@ -82,9 +84,9 @@ pub fn read_shards(shards: &[std::path::PathBuf]) -> Result<(MapRecord, Vec<Poin
     let mut recs = Vec::new();
     for s in shards {
         let r = read_record(s)?;
-        if !same_map(&r.map, &record.map) {
+        if !same_map(&r, &record) {
             bail!(
-                "{} holds a different map from {}",
+                "{} holds a different map from {} (or one run on other experiment files)",
                 s.display(),
                 first.display()
             );

@@ -100,12 +100,31 @@ impl RunIdentity {
     }
 }
 
+/// What the experiment files at `files` say (each parsed, without the fields that do not change
+/// results), for the identity of a study or map: their text, not only the study's, decides
+/// whether kept records are still this run's. A file that cannot be read is recorded as null
+/// (the study's own loading has already refused it).
+pub fn sources(files: &[PathBuf]) -> serde_json::Value {
+    files
+        .iter()
+        .map(|f| {
+            let mut v = crate::config::patch::read(f).unwrap_or(serde_json::Value::Null);
+            if let Some(m) = v.as_object_mut() {
+                m.remove("threads");
+                m.remove("output");
+            }
+            v
+        })
+        .collect()
+}
+
 /// Make `dir` the results folder of `identity`: with `resume`, an existing folder must belong
 /// to the same experiment (else refused, nothing touched); without it, its old records are
 /// cleared so they cannot mix with the new ones. Returns the record store.
 pub fn open(dir: &Path, identity: &RunIdentity, resume: bool) -> Result<FolderStore> {
     let marker = dir.join("run.json");
     let runs = dir.join("runs");
+    refuse_input_folder(dir)?;
     if resume {
         refuse_other_kind(dir, "map.json", "a PIF map's")?;
         if marker.exists() {
@@ -124,6 +143,32 @@ pub fn open(dir: &Path, identity: &RunIdentity, resume: bool) -> Result<FolderSt
     }
     super::write_file(&marker, serde_json::to_string_pretty(identity)?.as_bytes())?;
     Ok(store)
+}
+
+/// Refuse `dir` as a results folder when it holds JSON files rheo does not write (experiment
+/// or study files): a run would write its tables and records among them (`output.folder`
+/// naming the experiment's own folder, `--out .` in `experiments/`).
+pub fn refuse_input_folder(dir: &Path) -> Result<()> {
+    let Ok(listing) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    let mut inputs: Vec<String> = listing
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| {
+            n.ends_with(".json") && !["run.json", "summary.json", "map.json"].contains(&n.as_str())
+        })
+        .collect();
+    if inputs.is_empty() {
+        return Ok(());
+    }
+    inputs.sort();
+    bail!(OutRefused(format!(
+        "{} holds input files ({}), so it is not a results folder: a run would write its tables among them; choose another folder",
+        dir.display(),
+        inputs.join(", ")
+    )));
 }
 
 /// The identity in `marker`; one that cannot be read or parsed cannot be resumed.
@@ -178,3 +223,8 @@ pub struct ResumeMismatch(pub String);
 #[derive(Debug, thiserror::Error)]
 #[error("--resume: {0}")]
 pub struct ResumeRefused(pub String);
+
+/// A results folder (`--out`, `output.folder`) that must not be written into.
+#[derive(Debug, thiserror::Error)]
+#[error("--out: {0}")]
+pub struct OutRefused(pub String);

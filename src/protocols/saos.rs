@@ -417,7 +417,7 @@ impl<const D: usize> TimeStep<D> for PeriodSteps {
         }
         if let Some(dt) = self.last_dt {
             if self.adaptive && sim.limits(0.0).min() * 1.25 < dt {
-                self.remaining *= 2;
+                self.remaining = self.remaining.saturating_mul(2);
             }
         }
         let dt = (self.t_end - sim.t()) / self.remaining as f64;

@@ -99,7 +99,12 @@ fn time<const D: usize>(
     scene: String,
     threads: usize,
 ) -> anyhow::Result<BenchCase> {
-    let warm_up = WARM_UP.max(2 * sim.settings().preconditioner_refresh + 1);
+    let warm_up = WARM_UP.max(
+        sim.settings()
+            .preconditioner_refresh
+            .saturating_mul(2)
+            .saturating_add(1),
+    );
     let mut warm = FixedSteps { dt, steps: warm_up };
     driver::drive(&mut sim, &mut warm, &mut [], None).map_err(|e| anyhow::anyhow!("{e}"))?;
     sim.reset_timers();

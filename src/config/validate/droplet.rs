@@ -41,6 +41,14 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
         );
     }
     let support = 2.0 * e.kernel.h_over_dx * dr.spacing;
+    // The cell list keys each cell of side 2h in 64 bits; the empty box costs nothing else.
+    let cells = (dr.box_length / support).powi(e.dimension as i32);
+    if cells > 4e18 {
+        return refuse(
+            "droplet.box",
+            format!("{} spans (box / 2h)^{} = {cells:.3e} cells of the kernel's support, more than the cell list's 64-bit keys hold", dr.box_length, e.dimension),
+        );
+    }
     pif(&e.fluid.pif, support, dr.box_length)?;
     // The drop's widest extent: an ellipse reaches R(1 + ε) along x.
     let stretch = match (oscillating, e.oscillation.perturbation) {

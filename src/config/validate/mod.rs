@@ -97,6 +97,20 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
     in_range("solver.cfl", s.cfl, 0.0, 1.0)?;
     in_range("solver.viscous_factor", s.viscous_factor, 0.0, 1.0)?;
     in_range("solver.body_factor", s.body_factor, 0.0, 1.0)?;
+    // A step of 10⁻⁴ of its limit already takes hundreds of times the default's steps; far
+    // below, a run never ends (10⁻⁶⁰ overflowed the SAOS step count).
+    for (field, x) in [
+        ("solver.cfl", s.cfl),
+        ("solver.viscous_factor", s.viscous_factor),
+        ("solver.body_factor", s.body_factor),
+    ] {
+        if x < 1e-4 {
+            return refuse(
+                field,
+                format!("{x} is below 10⁻⁴ of the limit: such steps are far smaller than any accuracy needs"),
+            );
+        }
+    }
     in_range("solver.capillary_factor", s.capillary_factor, 0.0, 1.0)?;
     if let Some(dt) = s.dt {
         positive("solver.dt", dt)?;

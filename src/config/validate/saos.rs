@@ -121,6 +121,12 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
                     format!("must not be below saos.omega.from ({to} < {from})"),
                 );
             }
+            if to == from && *points > 1 {
+                return refuse(
+                    "saos.omega.points",
+                    format!("must be 1 when saos.omega.from = saos.omega.to ({from}): the {points} points would be one frequency run {points} times"),
+                );
+            }
             if *points == 0 || *points > 1000 {
                 return refuse(
                     "saos.omega.points",
@@ -153,6 +159,21 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
                 e.saos.min_steps_per_period
             ),
         );
+    }
+    // Each period takes at least min_steps_per_period steps; past 10⁹ a run never ends (and
+    // its step counters would overflow).
+    let per = e.saos.min_steps_per_period as f64;
+    for (field, periods) in [
+        ("saos.periods", e.saos.periods),
+        ("saos.max_transient_periods", e.saos.max_transient_periods),
+    ] {
+        let steps = periods as f64 * per;
+        if steps > 1e9 {
+            return refuse(
+                field,
+                format!("{periods} periods of at least saos.min_steps_per_period = {} steps take {steps:.3e} steps, more than 10⁹", e.saos.min_steps_per_period),
+            );
+        }
     }
     solver(&e.solver)?;
     positive("checks.g_loss_relative", e.checks.g_loss_relative)?;

@@ -54,7 +54,8 @@ impl Shard {
 }
 
 /// The map file as recorded in a results folder: where it came from, the folder its paths
-/// resolve against, and what it said. Two records are the same map when their `map`s are.
+/// resolve against, and what it and its experiment files said. Two records are the same map
+/// when their `map`s and `sources` are.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapRecord {
     /// The map file's path, as given.
@@ -63,6 +64,11 @@ pub struct MapRecord {
     pub base: String,
     /// The map as parsed.
     pub map: PifMap,
+    /// The measurements' experiment files as parsed (`output::store::sources`), in the order
+    /// of `measurements`: a point kept from a map whose experiment file changed is not this
+    /// map's.
+    #[serde(default)]
+    pub sources: serde_json::Value,
 }
 
 /// The record key of point `index`.
