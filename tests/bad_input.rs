@@ -176,6 +176,31 @@ fn runs_that_could_not_end_are_refused() {
     );
 }
 
+/// A pair force far past what the box can step collapses its time-step limit: each frequency
+/// is a failed row with that diagnostic, not a step count that overflows (a panic) or a run
+/// that never ends.
+#[test]
+fn collapsed_time_step_limits_fail_the_row_instead_of_running_for_ever() {
+    let text = GOOD.replace(
+        "\"viscosity\": 0.1 }",
+        "\"viscosity\": 0.1, \"pif\": { \"strength\": 1e300, \"range\": 0.1, \"ratio\": 3 } }",
+    );
+    let (dir, file, out) = experiment(&text);
+    let o = rheo_sweep(&file, &out, &[]);
+    assert_eq!(o.status.code(), Some(1));
+    let s = common::summary(&out);
+    let notes: Vec<String> = s.checks.iter().filter_map(|c| c.note.clone()).collect();
+    assert!(
+        notes
+            .iter()
+            .filter(|n| n.contains("the time-step limits collapsed"))
+            .count()
+            >= 2,
+        "{notes:?}"
+    );
+    drop(dir);
+}
+
 #[test]
 fn a_folder_of_input_files_is_not_a_results_folder() {
     let (dir, file, _) = experiment(GOOD);

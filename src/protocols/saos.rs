@@ -408,6 +408,17 @@ struct PeriodSteps {
     remaining: usize,
     adaptive: bool,
     last_dt: Option<f64>,
+    /// Set when the halving asked for more than `MAX_STEPS_PER_PERIOD` steps.
+    stalled: bool,
+}
+
+/// The most steps a period may take: beyond, the limits have collapsed (a pair force or a
+/// speed far past what the scene can step) and the run would not end.
+const MAX_STEPS_PER_PERIOD: f64 = 1e7;
+
+/// Why a period was not stepped when its limit asks for `steps` steps.
+fn stalled(steps: f64) -> String {
+    format!("a period would take {steps:.3e} steps (more than {MAX_STEPS_PER_PERIOD:.0e}): the time-step limits collapsed")
 }
 
 impl<const D: usize> TimeStep<D> for PeriodSteps {
@@ -418,6 +429,10 @@ impl<const D: usize> TimeStep<D> for PeriodSteps {
         if let Some(dt) = self.last_dt {
             if self.adaptive && sim.limits(0.0).min() * 1.25 < dt {
                 self.remaining = self.remaining.saturating_mul(2);
+                if self.remaining as f64 > MAX_STEPS_PER_PERIOD {
+                    self.stalled = true;
+                    return None;
+                }
             }
         }
         let dt = (self.t_end - sim.t()) / self.remaining as f64;
@@ -469,9 +484,11 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, ctx: &RunContext<'_
     let mut k = 0usize;
     let result = loop {
         let limit = exp.solver.dt.unwrap_or_else(|| sim.limits(u_est).min());
-        let mut steps = cfg
-            .min_steps_per_period
-            .max((period / limit).ceil() as usize);
+        let wanted = (period / limit).ceil();
+        if !(wanted <= MAX_STEPS_PER_PERIOD) {
+            break Err(stalled(wanted));
+        }
+        let mut steps = cfg.min_steps_per_period.max(wanted as usize);
         // Measured periods keep one step count (uniform samples for the FFT) unless the flow
         // demands clearly more: u_est already carries a 10% margin and the halving guard still
         // protects the step.
@@ -485,6 +502,7 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, ctx: &RunContext<'_
             remaining: steps,
             adaptive: exp.solver.dt.is_none(),
             last_dt: None,
+            stalled: false,
         };
         let (mut tp, mut vp) = (Vec::new(), Vec::new());
         let mut u_peak = 0.0f64;
@@ -502,6 +520,9 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, ctx: &RunContext<'_
             ctx,
         ) {
             break Err(f);
+        }
+        if rule.stalled {
+            break Err(stalled(rule.remaining as f64));
         }
         let steps_this_period = tp.len();
         out.steps_per_period = match out.steps_per_period {
