@@ -485,7 +485,8 @@ pub fn run<const D: usize>(exp: &SaosExperiment, omega: f64, ctx: &RunContext<'_
     let result = loop {
         let limit = exp.solver.dt.unwrap_or_else(|| sim.limits(u_est).min());
         let wanted = (period / limit).ceil();
-        if !(wanted <= MAX_STEPS_PER_PERIOD) {
+        // NaN too: a limit that is not a number steps nothing.
+        if wanted.is_nan() || wanted > MAX_STEPS_PER_PERIOD {
             break Err(stalled(wanted));
         }
         let mut steps = cfg.min_steps_per_period.max(wanted as usize);
