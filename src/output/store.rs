@@ -39,14 +39,6 @@ impl FolderStore {
             .collect()
     }
 
-    /// Whether the folder holds any record.
-    pub fn has_records(&self) -> bool {
-        std::fs::read_dir(&self.folder).is_ok_and(|d| {
-            d.filter_map(|e| e.ok())
-                .any(|e| e.path().extension().is_some_and(|x| x == "msgpack"))
-        })
-    }
-
     /// Forget every record (a fresh run owns its records); files of other names in the folder
     /// are not rheo's, so they stay.
     pub fn clear(&self) -> Result<()> {
