@@ -4,17 +4,9 @@
 
 mod common;
 
-use common::refusal::{experiment, refused_by, DROP};
+use common::refusal::{experiment, refused_by, DROP, SWEEP as GOOD};
 use std::path::Path;
 use std::process::Command;
-
-const GOOD: &str = r#"{
-  "name": "bad-input",
-  "dimension": 2,
-  "fluid": { "density": 1.0, "viscosity": 0.1 },
-  "box": { "length": [1.0, 1.0], "particles": [16, 16] },
-  "saos": { "amplitude": 0.5, "omega": [1.0, 3.0], "periods": 2, "transient_periods": 1 }
-}"#;
 
 /// `rheo sweep FILE --quiet --out OUT [extra]`.
 fn rheo_sweep(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
@@ -95,136 +87,6 @@ fn unknown_fields_are_refused_with_their_path() {
         &GOOD.replace("\"name\"", "\"colour\": 1, \"name\""),
         "colour",
         "unknown field",
-    );
-}
-
-#[test]
-fn malformed_json_is_refused() {
-    refused(
-        &GOOD.replace("\"periods\": 2,", "\"periods\": 2"),
-        "saos",
-        "malformed JSON",
-    );
-    // serde alone would run each of these: it ignores what follows the object, keeps the last
-    // of two equal keys, and reads an array's values as the fields in order.
-    refused(&format!("{GOOD} garbage ]]"), "`.`", "trailing characters");
-    refused(
-        &GOOD.replace(
-            "\"viscosity\": 0.1",
-            "\"viscosity\": 0.1, \"viscosity\": 0.2",
-        ),
-        "fluid.viscosity",
-        "given twice",
-    );
-    refused(
-        r#"["bad-input", 2, { "density": 1.0, "viscosity": 0.1 }]"#,
-        "`.`",
-        "not an array",
-    );
-}
-
-#[test]
-fn a_type_error_names_the_field_and_no_position_in_text_never_written() {
-    let (code, err, started) = common::refusal::run_command(
-        "sweep",
-        &GOOD.replace("\"periods\": 2,", "\"periods\": \"two\","),
-    );
-    assert_eq!(code, 2, "{err}");
-    assert!(!started);
-    assert!(
-        err.contains("saos.periods") && err.contains("invalid type"),
-        "{err}"
-    );
-    // The file is parsed into a value before its type is read, so a line and column would
-    // point into that value's text, not the file.
-    assert!(!err.contains("line 1 column"), "{err}");
-}
-
-#[test]
-fn repeated_frequencies_are_refused() {
-    refused(
-        &GOOD.replace("[1.0, 3.0]", "[1.0, 3.0, 1.0]"),
-        "saos.omega[2]",
-        "repeats saos.omega[0]",
-    );
-    refused(
-        &GOOD.replace("[1.0, 3.0]", "[10, 1e1]"),
-        "saos.omega[1]",
-        "repeats saos.omega[0]",
-    );
-    refused(
-        &GOOD.replace("[1.0, 3.0]", r#"{"from": 10, "to": 10, "points": 3}"#),
-        "saos.omega.points",
-        "one frequency run 3 times",
-    );
-}
-
-#[test]
-fn runs_that_could_not_end_are_refused() {
-    refused(
-        &GOOD.replace("\"periods\": 2,", "\"periods\": 18446744073709551615,"),
-        "saos.periods",
-        "more than 10⁹",
-    );
-    refused(
-        &GOOD.replace(
-            "\"transient_periods\": 1 }",
-            "\"transient_periods\": 1 }, \"solver\": { \"cfl\": 1e-60 }",
-        ),
-        "solver.cfl",
-        "below 10⁻⁴",
-    );
-}
-
-/// A pair force far past what the box can step collapses its time-step limit: each frequency
-/// is a failed row with that diagnostic, not a step count that overflows (a panic) or a run
-/// that never ends.
-#[test]
-fn collapsed_time_step_limits_fail_the_row_instead_of_running_for_ever() {
-    let text = GOOD.replace(
-        "\"viscosity\": 0.1 }",
-        "\"viscosity\": 0.1, \"pif\": { \"strength\": 1e300, \"range\": 0.1, \"ratio\": 3 } }",
-    );
-    let (dir, file, out) = experiment(&text);
-    let o = rheo_sweep(&file, &out, &[]);
-    assert_eq!(o.status.code(), Some(1));
-    let s = common::summary(&out);
-    let notes: Vec<String> = s.checks.iter().filter_map(|c| c.note.clone()).collect();
-    assert!(
-        notes
-            .iter()
-            .filter(|n| n.contains("the time-step limits collapsed"))
-            .count()
-            >= 2,
-        "{notes:?}"
-    );
-    drop(dir);
-}
-
-#[test]
-fn a_folder_of_input_files_is_not_a_results_folder() {
-    let (dir, file, _) = experiment(GOOD);
-    // `--out` at the experiment file's own folder, which holds e.json.
-    let o = rheo_sweep(&file, dir.path(), &[]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("holds input files (e.json)"), "{err}");
-    assert!(
-        !dir.path().join("runs").exists(),
-        "the refusal wrote into the folder"
-    );
-}
-
-#[test]
-fn a_results_folder_must_be_a_folder_of_its_own() {
-    refused(&GOOD.replace("\"bad-input\"", "\".\""), "name", "not '.'");
-    refused(
-        &GOOD.replace(
-            "\"name\": \"bad-input\",",
-            "\"name\": \"bad-input\", \"output\": { \"folder\": \"\" },",
-        ),
-        "output.folder",
-        "the experiment file's own folder",
     );
 }
 

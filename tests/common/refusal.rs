@@ -2,6 +2,15 @@
 
 use std::path::PathBuf;
 
+/// A small 2D SAOS sweep that every sweep refusal test edits.
+pub const SWEEP: &str = r#"{
+  "name": "bad-input",
+  "dimension": 2,
+  "fluid": { "density": 1.0, "viscosity": 0.1 },
+  "box": { "length": [1.0, 1.0], "particles": [16, 16] },
+  "saos": { "amplitude": 0.5, "omega": [1.0, 3.0], "periods": 2, "transient_periods": 1 }
+}"#;
+
 /// A small 2D CSF drop that every droplet refusal test edits.
 pub const DROP: &str = r#"{
   "name": "bad-drop",
