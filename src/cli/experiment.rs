@@ -5,7 +5,7 @@
 use super::progress::Bars;
 use super::{print, report_parent, threads, CliError, Finished, RunArgs, INTERRUPT};
 use crate::experiment::{Experiment, Protocol, UnitRun};
-use crate::output::store::{FolderStore, RunIdentity};
+use crate::output::store::{FolderStore, Reuse, RunIdentity};
 use crate::output::{self, vtk::VtkSnapshots};
 use crate::protocols::SnapshotFactory;
 use crate::runner::{run_units, Plan};
@@ -40,7 +40,12 @@ impl Setup {
         config: serde_json::Value,
         args: &RunArgs,
     ) -> Result<Self, CliError> {
-        let store = output::store::open(&dir, &RunIdentity::new(command, config), args.resume)?;
+        let reuse = match (args.resume, args.replace) {
+            (true, _) => Reuse::Resume,
+            (false, true) => Reuse::Replace,
+            (false, false) => Reuse::Fresh,
+        };
+        let store = output::store::open(&dir, &RunIdentity::new(command, config), reuse)?;
         Ok(Self {
             dir,
             store,

@@ -120,6 +120,9 @@ struct RunArgs {
     /// Keep the runs already finished in the output folder and run only the rest.
     #[arg(long)]
     resume: bool,
+    /// Set by `rheo validate`, not a flag: the folder is validate's own, named after the file.
+    #[arg(skip)]
+    replace: bool,
 }
 
 #[derive(Subcommand, Clone, Debug)]

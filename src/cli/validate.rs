@@ -22,6 +22,7 @@ fn command(name: &str, file: &str, root: &Path, quiet: bool, threads: Option<u16
             threads,
         },
         resume: false,
+        replace: true,
     };
     match name {
         "sweep" => Command::Sweep { run, check: false },

@@ -113,15 +113,28 @@ pub fn sources(files: &[PathBuf]) -> serde_json::Value {
         .collect()
 }
 
-/// Make `dir` the results folder of `identity`: with `resume`, an existing folder must belong
-/// to the same experiment (else refused, nothing touched); without it, its old records are
-/// cleared so they cannot mix with the new ones. Returns the record store.
-pub fn open(dir: &Path, identity: &RunIdentity, resume: bool) -> Result<FolderStore> {
+/// What a run may do with the records already in its results folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reuse {
+    /// Clear them, unless another command or experiment name wrote them (then refused).
+    Fresh,
+    /// Clear them whoever wrote them: the folder is the caller's own (`rheo validate` names each
+    /// experiment's folder after its file, so a file whose `name` was edited replaces its report).
+    Replace,
+    /// Keep them, when they are this experiment's (else refused).
+    Resume,
+}
+
+/// Make `dir` the results folder of `identity`: resumed, an existing folder must belong to the
+/// same experiment (else refused, nothing touched); otherwise its old records are cleared so
+/// they cannot mix with the new ones. Returns the record store.
+pub fn open(dir: &Path, identity: &RunIdentity, reuse: Reuse) -> Result<FolderStore> {
     let marker = dir.join("run.json");
     let runs = dir.join("runs");
+    let resume = reuse == Reuse::Resume;
     refuse_input_folder(dir)?;
     refuse_other_kind(dir, "map.json", "a PIF map's")?;
-    if !resume {
+    if reuse == Reuse::Fresh {
         refuse_another_experiments(&marker, identity)?;
     }
     if resume {
@@ -256,3 +269,30 @@ pub struct ResumeRefused(pub String);
 #[derive(Debug, thiserror::Error)]
 #[error("--out: {0}")]
 pub struct OutRefused(pub String);
+
+#[cfg(test)]
+mod tests {
+    use super::{open, Reuse, RunIdentity};
+
+    fn named(name: &str) -> RunIdentity {
+        RunIdentity::new("sweep", serde_json::json!({ "name": name }))
+    }
+
+    /// A fresh run refuses the folder another experiment name wrote; validate's own folder
+    /// (`Replace`) takes the renamed experiment; a resume still wants the same experiment.
+    #[test]
+    fn only_the_callers_own_folder_takes_a_renamed_experiment() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("saos");
+        open(&out, &named("saos"), Reuse::Fresh).unwrap();
+        let Err(err) = open(&out, &named("renamed"), Reuse::Fresh) else {
+            panic!("a fresh run replaced another experiment's results");
+        };
+        assert!(err.to_string().contains("holds the results of"), "{err}");
+        assert!(open(&out, &named("renamed"), Reuse::Resume).is_err());
+        open(&out, &named("renamed"), Reuse::Replace).unwrap();
+        let marker = std::fs::read_to_string(out.join("run.json")).unwrap();
+        assert!(marker.contains("renamed"), "{marker}");
+        open(&out, &named("renamed"), Reuse::Resume).unwrap();
+    }
+}
