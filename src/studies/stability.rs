@@ -73,7 +73,10 @@ struct CaseStep {
     cap: f64,
     over: Option<DtOverride>,
     first: Option<(TimestepLimits, String, f64)>,
+    /// Why the case could not start: not a run, so no verdict on its stability.
     refused: Option<String>,
+    /// Why the run stopped short of its duration after it started.
+    stalled: Option<String>,
 }
 
 impl<const D: usize> TimeStep<D> for CaseStep {
@@ -95,9 +98,16 @@ impl<const D: usize> TimeStep<D> for CaseStep {
             }
             None => limits.min().min(self.cap),
         };
-        // Not a verdict on the case's stability: the case was never a run (a failed check).
         if let Some(d) = out_of_reach(sim, self.duration - sim.t(), dt) {
-            self.refused = Some(d);
+            if sim.steps() == 0 {
+                // Not a verdict on the case's stability: the case was never a run (a failed
+                // check).
+                self.refused = Some(d);
+            } else {
+                // Limits that collapsed mid-run (a NaN speed, a step of zero): the run stopped,
+                // and an unstable case says so.
+                self.stalled = Some(d);
+            }
             return None;
         }
         if self.first.is_none() {
@@ -119,6 +129,10 @@ impl<const D: usize> TimeStep<D> for CaseStep {
             self.first = Some((limits, format!("{k:?}").to_lowercase(), dt / smallest));
         }
         Some(dt.min(self.duration - sim.t()))
+    }
+
+    fn stalled(&self, _sim: &Simulation<D>) -> Option<String> {
+        self.stalled.clone()
     }
 }
 
@@ -146,6 +160,7 @@ fn drive<const D: usize>(
         over: case.dt,
         first: None,
         refused: None,
+        stalled: None,
     };
     let mut observe = |sim: &Simulation<D>, r: &StepReport| {
         max_disp = max_disp.max(r.max_displacement / h);
@@ -317,4 +332,45 @@ pub fn run(
         |&k| run_case(&study.cases[k], &exps[k], ctx),
         |_, r, kept| done(r, kept),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{CaseStep, DtOverride, LimitKind};
+    use crate::engine::driver::TimeStep;
+    use crate::engine::settings::SolverSettings;
+    use crate::scenes::taylor_green;
+
+    fn rule(factor: f64) -> CaseStep {
+        CaseStep {
+            duration: 0.1,
+            u_floor: 1.0,
+            cap: f64::INFINITY,
+            over: Some(DtOverride {
+                limit: LimitKind::Cfl,
+                factor,
+            }),
+            first: None,
+            refused: None,
+            stalled: None,
+        }
+    }
+
+    /// A step of zero before the first step: the case never ran (refused, no verdict); after
+    /// steps were taken: the run stopped (stalled, an unstable case).
+    #[test]
+    fn limits_collapsed_before_the_run_refuse_it_and_after_stop_it() {
+        let mut sim = taylor_green::simulation(8, 100.0, 1.3, SolverSettings::default());
+        let mut before = rule(0.0);
+        assert_eq!(TimeStep::<2>::next(&mut before, &sim), None);
+        assert!(before.refused.is_some() && before.stalled.is_none());
+        let mut good = rule(0.5);
+        let dt = TimeStep::<2>::next(&mut good, &sim).unwrap();
+        sim.step(dt).unwrap();
+        let mut after = rule(0.0);
+        assert_eq!(TimeStep::<2>::next(&mut after, &sim), None);
+        assert!(after.refused.is_none());
+        let why = TimeStep::<2>::stalled(&after, &sim).unwrap();
+        assert!(why.contains("at step 1"), "{why}");
+    }
 }
