@@ -94,6 +94,16 @@ fn runs_that_could_not_end_are_refused() {
         "solver.cfl",
         "below 10⁻⁴",
     );
+    // The period at ω = 1 is 2π: 6.3·10⁷ steps of 10⁻⁷ (the step the file fixed, not a
+    // collapsed limit).
+    refused(
+        &GOOD.replace(
+            "\"transient_periods\": 1 }",
+            "\"transient_periods\": 1 }, \"solver\": { \"dt\": 1e-7 }",
+        ),
+        "solver.dt",
+        "6.283e7 steps, more than 1e7",
+    );
 }
 
 /// A pair force far past what the box can step collapses its time-step limit: each frequency

@@ -414,7 +414,7 @@ struct PeriodSteps {
 
 /// The most steps a period may take: beyond, the limits have collapsed (a pair force or a
 /// speed far past what the scene can step) and the run would not end.
-const MAX_STEPS_PER_PERIOD: f64 = 1e7;
+pub const MAX_STEPS_PER_PERIOD: f64 = 1e7;
 
 /// Why a period was not stepped when its limit asks for `steps` steps.
 fn stalled(steps: f64) -> String {

@@ -185,6 +185,26 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
         }
     }
     solver(&e.solver)?;
+    if let Some(dt) = e.solver.dt {
+        // A fixed step sets each period's steps; past the protocol's bound it would not end.
+        let slowest = e
+            .saos
+            .omega
+            .values()
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        let steps = 2.0 * std::f64::consts::PI / slowest / dt;
+        if steps > crate::protocols::saos::MAX_STEPS_PER_PERIOD {
+            return refuse(
+                "solver.dt",
+                format!(
+                    "{} makes a period at ω = {slowest} take {steps:.3e} steps, more than {:.0e}; choose a larger step, or none (the step limits choose it)",
+                    shown(dt),
+                    crate::protocols::saos::MAX_STEPS_PER_PERIOD
+                ),
+            );
+        }
+    }
     positive("checks.g_loss_relative", e.checks.g_loss_relative)?;
     positive("checks.g_storage_relative", e.checks.g_storage_relative)?;
     positive(
