@@ -369,11 +369,10 @@ fn the_error_fields_take_the_shifted_paths_out_of_step_halving() {
     );
 }
 
-/// The 34² vortex (n ≡ 2 mod 4) to t = 0.2 at the CFL step, the lattice moved by `offset`
-/// spacings: the simulation at the end.
-fn vortex_34(offset: f64) -> rheo::engine::isph::Simulation<2> {
-    let mut sim =
-        taylor_green::simulation_offset(34, offset, 100.0, 1.5, SolverSettings::default());
+/// The n² vortex (Re 100, h 1.5 L0) to t = 0.2 at the CFL step under `settings`, the lattice
+/// moved by `offset` spacings: the simulation at the end.
+fn vortex(n: usize, offset: f64, settings: SolverSettings) -> rheo::engine::isph::Simulation<2> {
+    let mut sim = taylor_green::simulation_offset(n, offset, 100.0, 1.5, settings);
     let t_end = 0.2;
     while sim.t() < t_end * (1.0 - 1e-12) {
         let dt = equal_steps_to_end(sim.limits(1.0).min(), t_end - sim.t());
@@ -390,7 +389,7 @@ fn vortex_34(offset: f64) -> rheo::engine::isph::Simulation<2> {
 #[test]
 fn rows_on_the_separatrices_stay_there_and_cost_accuracy() {
     let on_line = |x: f64| (x - 0.25).abs() < 1e-12;
-    let locked = vortex_34(0.0);
+    let locked = vortex(34, 0.0, SolverSettings::default());
     let start: Vec<usize> = {
         let fresh = taylor_green::simulation_offset(34, 0.0, 100.0, 1.5, SolverSettings::default());
         (0..fresh.len())
@@ -422,7 +421,7 @@ fn rows_on_the_separatrices_stay_there_and_cost_accuracy() {
         nearest > 0.4 / 34.0,
         "moved lattice still has a row at {nearest}"
     );
-    let moved = vortex_34(0.5);
+    let moved = vortex(34, 0.5, SolverSettings::default());
     let (e_locked, e_moved) = (l1_errors(&locked, 0.01).0, l1_errors(&moved, 0.01).0);
     println!(
         "34², t = 0.2: L1 u {:.4}% on the separatrices, {:.4}% off them",
@@ -430,4 +429,40 @@ fn rows_on_the_separatrices_stay_there_and_cost_accuracy() {
         100.0 * e_moved
     );
     assert!(e_moved < 0.8 * e_locked, "{e_moved} against {e_locked}");
+}
+
+/// Issue 16 item 4: shifting by the largest speed (`speed: "max"`, one D for every particle)
+/// lifts the separatrix penalty. The 34² lattice, rows on the separatrices, against the n ≡ 0
+/// series (32², 48²) read between them as a power law, at h 1.5, t = 0.2, the CFL step
+/// (measured: gap 15.7% with the largest speed, 0.139% against 0.120%; 47% with each
+/// particle's own speed, the default, which leaves the saddle's particle unshifted). The bound
+/// is the issue's 20%; the default must miss it by half as much again, or the contrast is gone.
+#[test]
+fn shifting_by_the_largest_speed_lifts_the_separatrix_penalty() {
+    let gap = |speed| {
+        let settings = SolverSettings {
+            shifting: Shifting {
+                speed,
+                ..Shifting::default()
+            },
+            ..SolverSettings::default()
+        };
+        let e = |n: usize| l1_errors(&vortex(n, 0.0, settings.clone()), 0.01).0;
+        let aligned = [(32.0, e(32)), (48.0, e(48))];
+        rheo_analysis::convergence::largest_gap(&[(34.0, e(34))], &aligned)
+            .expect("34 lies between 32 and 48")
+            .0
+    };
+    let (max, particle) = (gap(ShiftSpeed::Max), gap(ShiftSpeed::Particle));
+    println!(
+        "34² on the separatrices against 32²–48²: largest speed {:.1}%, particle speed {:.1}%",
+        100.0 * max,
+        100.0 * particle
+    );
+    assert!(max < 0.2, "largest speed: gap {:.1}%", 100.0 * max);
+    assert!(
+        particle > 0.3,
+        "particle speed: gap {:.1}%",
+        100.0 * particle
+    );
 }
