@@ -502,26 +502,29 @@ fn a_study_resolves_its_experiment_against_its_own_folder() {
     assert!(resume(2).contains("different experiment"));
     std::fs::write(&vortex, &text).unwrap();
     resume(0);
+    // The note of the one case in `body`, which must fail the study (exit 1).
+    let failed_note = |body: &str, folder: &str| {
+        std::fs::write(&cases, body).unwrap();
+        let out = elsewhere.path().join(folder);
+        let o = common::rheo(&[
+            "stability",
+            cases.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+        let s = common::summary(&out);
+        assert_eq!(s.checks.len(), 1);
+        assert_eq!(s.checks[0].verdict, rheo::results::Verdict::Fail);
+        s.checks[0].note.clone().unwrap_or_default()
+    };
     // A multiple of a limit the scene does not have (the vortex has no body force) runs
     // nothing, and that is the file's fault, not a case that "stopped with a diagnostic".
-    std::fs::write(
-        &cases,
+    let note = failed_note(
         r#"{ "name": "s", "cases": [ { "name": "a", "case": "taylor_green", "experiment": "vortex.json", "duration": 0.002, "dt": { "limit": "body", "factor": 2 } } ] }"#,
-    )
-    .unwrap();
-    let out = elsewhere.path().join("out-body");
-    let o = common::rheo(&[
-        "stability",
-        cases.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(1));
-    let s = common::summary(&out);
-    assert_eq!(s.checks.len(), 1);
-    assert_eq!(s.checks[0].verdict, rheo::results::Verdict::Fail);
-    let note = s.checks[0].note.clone().unwrap_or_default();
+        "out-body",
+    );
     assert!(note.contains("did not run"), "{note}");
     // A duration its steps cannot reach (a film settling for 10⁴⁰) is not a run either: it
     // had stepped for ever.
@@ -532,23 +535,10 @@ fn a_study_resolves_its_experiment_against_its_own_folder() {
   "film": { "spacing": 0.03125, "thickness": [0.5], "width": [0.25] } }"#,
     )
     .unwrap();
-    std::fs::write(
-        &cases,
+    let note = failed_note(
         r#"{ "name": "s", "cases": [ { "name": "a", "case": "film", "experiment": "film.json", "duration": 1e40, "expect": "stops" } ] }"#,
-    )
-    .unwrap();
-    let out = elsewhere.path().join("out-far");
-    let o = common::rheo(&[
-        "stability",
-        cases.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(1));
-    let s = common::summary(&out);
-    assert_eq!(s.checks[0].verdict, rheo::results::Verdict::Fail);
-    let note = s.checks[0].note.clone().unwrap_or_default();
+        "out-far",
+    );
     assert!(
         note.contains("did not run") && note.contains("at most 1e9"),
         "{note}"
