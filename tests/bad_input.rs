@@ -235,6 +235,32 @@ fn the_incremental_projection_is_refused_where_it_was_not_measured() {
     );
 }
 
+/// The rotational pressure corrects for the Crank–Nicolson viscous solve and moves the
+/// surface's p = 0: with an explicit viscosity or a free surface it is refused by name.
+#[test]
+fn the_rotational_pressure_is_refused_where_it_does_not_hold() {
+    refused_by(
+        "oscillate",
+        &drop_with_solver(r#""rotational_pressure": true, "viscous_integration": "implicit""#),
+        "solver.rotational_pressure",
+        "without a free surface",
+    );
+    for solver in [
+        r#""viscous_integration": "explicit""#,
+        r#""viscous_operator": "central""#,
+    ] {
+        refused_by(
+            "taylor-green",
+            &format!(
+                r#"{{ "name": "t", "reynolds": 100, "particles": 16, "t_end": 0.1,
+  "solver": {{ "rotational_pressure": true, {solver} }} }}"#
+            ),
+            "solver.rotational_pressure",
+            "Crank–Nicolson",
+        );
+    }
+}
+
 /// The quadratic fit replaces the corrected operators, so it is refused without them.
 #[test]
 fn a_quadratic_gradient_without_the_kernel_correction_is_refused() {

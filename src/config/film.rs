@@ -435,7 +435,7 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
     v::positive("checks.additivity_relative", c.additivity_relative)?;
     v::solver(&e.solver)?;
     v::moment_correction(&e.solver, true)?;
-    v::incremental_projection(&e.solver, true)?;
+    v::periodic_only(&e.solver, true)?;
     v::output(&e.output)?;
     v::threads_field("threads", e.threads)?;
     let d = e.dimension;

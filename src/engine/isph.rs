@@ -28,6 +28,7 @@ pub(super) mod derivatives;
 mod forces;
 mod increment;
 mod observables;
+mod rotational;
 mod shift;
 mod sweeps;
 mod timers;
@@ -472,6 +473,9 @@ impl<const D: usize> Simulation<D> {
             .for_each(|(u, g)| *u -= g * dt);
         if let Some(p) = &mut self.polymer {
             p.end(&w.pairs, self.volume, &w.grad_corr, &w.ustar, dt);
+        }
+        if self.settings.rotational_pressure {
+            self.rotate_pressure(dt, nu);
         }
 
         self.shift(dt, kernel_correction, quadratic);

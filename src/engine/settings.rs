@@ -199,6 +199,13 @@ pub struct SolverSettings {
     /// that results folders from before the setting still resume.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub incremental_projection: bool,
+    /// Report (and, with the incremental projection, predict with) p − (νΔt/2)∇²p, the
+    /// pressure whose gradient the Crank–Nicolson step applies, instead of the PPE's p
+    /// (`isph/rotational.rs`; the rotational form's −μ∇·u*/2). Needs implicit viscosity and
+    /// is refused with a free surface, where p = 0 on the surface. Left out of a written
+    /// config when off, like `incremental_projection`.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub rotational_pressure: bool,
     /// η² / h² in the Laplacian denominators.
     pub eta2_over_h2: f64,
     /// Viscous time integration.
@@ -275,6 +282,7 @@ impl Default for SolverSettings {
             projection_positions: ProjectionPositions::Auto,
             projection_sweeps: 0,
             incremental_projection: false,
+            rotational_pressure: false,
             eta2_over_h2: 0.01,
             viscous_integration: ViscousIntegration::Auto,
             viscous_operator: ViscousOperator::Auto,

@@ -165,7 +165,7 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
     }
     solver(&e.solver)?;
     moment_correction(&e.solver, true)?;
-    incremental_projection(&e.solver, true)?;
+    periodic_only(&e.solver, true)?;
     output(&e.output)?;
     threads(e.threads)?;
     // The largest drop: a d-ball of its widest radius over the lattice cell.

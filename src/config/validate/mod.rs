@@ -105,6 +105,15 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
             "is an alternative to solver.projection_sweeps (both remove the first-order residual divergence; together they were not measured): set one of them",
         );
     }
+    if s.rotational_pressure
+        && (s.viscous_integration == ViscousIntegration::Explicit
+            || s.viscous_operator == ViscousOperator::Central)
+    {
+        return refuse(
+            "solver.rotational_pressure",
+            "corrects the pressure for the Crank–Nicolson viscous solve, which an explicit viscosity does not take: set solver.viscous_integration to \"implicit\" or \"auto\" with the \"laplacian\" operator",
+        );
+    }
     if !(s.eta2_over_h2.is_finite() && (0.0..1.0).contains(&s.eta2_over_h2)) {
         return refuse(
             "solver.eta2_over_h2",
@@ -413,14 +422,23 @@ pub fn moment_correction(s: &SolverSettings, free_surface: bool) -> Result<(), R
     Ok(())
 }
 
-/// The incremental projection is refused with a free surface: it was measured in periodic
-/// boxes only (README, "Incremental projection").
-pub fn incremental_projection(s: &SolverSettings, free_surface: bool) -> Result<(), Refusal> {
-    if s.incremental_projection && free_surface {
-        return refuse(
-            "solver.incremental_projection",
-            "is for periodic boxes without a free surface (it was not measured with one): set it to false",
-        );
+/// The incremental projection and the rotational pressure are refused with a free surface:
+/// they were measured in periodic boxes only (README, "Incremental projection" and "Rotational
+/// pressure"), and the rotational pressure would move the surface's p = 0.
+pub fn periodic_only(s: &SolverSettings, free_surface: bool) -> Result<(), Refusal> {
+    if !free_surface {
+        return Ok(());
+    }
+    for (field, on) in [
+        ("solver.incremental_projection", s.incremental_projection),
+        ("solver.rotational_pressure", s.rotational_pressure),
+    ] {
+        if on {
+            return refuse(
+                field,
+                "is for periodic boxes without a free surface (it was not measured with one): set it to false",
+            );
+        }
     }
     Ok(())
 }
