@@ -10,9 +10,9 @@
 //!
 //! `cargo run --release --example pressure_time_order -- SETTINGS T_END N STEPS0 LAG`, e.g.
 //! `-- incremental 0.1 64 25 0.5`; SETTINGS is a comma list of `incremental`, `rotational`,
-//! `shifted` (the defaults otherwise); LAG defaults to 0.5.
+//! `shifted`, `advected`, `start`, `nomoment` (the defaults otherwise); LAG defaults to 0.5.
 
-use rheo::engine::settings::SolverSettings;
+use rheo::engine::settings::{MomentCorrection, ProjectionPositions, SolverSettings};
 use rheo::protocols::taylor_green::exact;
 use rheo::scenes::taylor_green::simulation;
 
@@ -46,6 +46,9 @@ fn main() {
             "incremental" => s.incremental_projection = true,
             "rotational" => s.rotational_pressure = true,
             "shifted" => s.shifting.enabled = true,
+            "advected" => s.projection_positions = ProjectionPositions::Advected,
+            "start" => s.projection_positions = ProjectionPositions::Start,
+            "nomoment" => s.moment_correction = MomentCorrection::Off,
             "default" => {}
             other => panic!("unknown setting `{other}`"),
         }
