@@ -235,6 +235,20 @@ fn the_incremental_projection_is_refused_where_it_was_not_measured() {
     );
 }
 
+/// An ellipse amplitude far out of range is refused as the amplitude, not as a drop too large
+/// for its box (the box test takes the stretched radius R(1 + ε)).
+#[test]
+fn a_huge_ellipse_amplitude_is_refused_as_the_amplitude() {
+    let text = DROP.replace(r#""amplitude": 0.05"#, r#""amplitude": 1e300"#);
+    assert_ne!(text, DROP, "DROP no longer has an amplitude of 0.05");
+    refused_by(
+        "oscillate",
+        &text,
+        "oscillation.perturbation.amplitude",
+        "must lie in (0, 0.5]",
+    );
+}
+
 /// The rotational pressure corrects for the Crank–Nicolson viscous solve and moves the
 /// surface's p = 0: with an explicit viscosity or a free surface it is refused by name.
 #[test]

@@ -219,6 +219,19 @@ fn bad_films_are_refused_by_name() {
             "≥ 0",
         );
     }
+    // Pair forces of zero size make σ = 0 by construction, which no relative check can judge.
+    let no_pif =
+        |strength: &str| good.replace(r#""strength": 0.03"#, &format!(r#""strength": {strength}"#));
+    check(no_pif("0") + "}", "fluid.pif.strength", "is 0");
+    check(no_pif("-0.03") + "}", "fluid.pif.strength", "≥ 0");
+    check(
+        good.replace(
+            r#""pif": {"strength": 0.03, "range": 0.06, "ratio": 3}"#,
+            r#""polymer": null"#,
+        ) + r#", "surface_tension": {"model": "pismf", "gamma": 0}}"#,
+        "surface_tension.gamma",
+        "is 0",
+    );
 }
 
 /// A static-drop file with `"film": {}` runs a film of its own fluid beside the drops: the

@@ -189,20 +189,32 @@ impl FilmExperiment {
     }
 }
 
+/// The pair-force surface model's γ, if the surface tension is one.
+fn pismf_gamma(st: &SurfaceTensionConfig) -> Option<f64> {
+    match *st {
+        SurfaceTensionConfig::Pismf { gamma } | SurfaceTensionConfig::PismfEnergy { gamma } => {
+            Some(gamma)
+        }
+        _ => None,
+    }
+}
+
+/// Whether the fluid has a pair force that makes a surface tension: a PIF of positive strength
+/// or a pair-force surface model of positive γ (with both zero a film's σ is zero by
+/// construction, and its relative checks have nothing to divide by).
+fn has_pair_forces(fluid: &FluidConfig, st: &SurfaceTensionConfig) -> bool {
+    fluid.pif.as_ref().is_some_and(|p| p.strength > 0.0) || pismf_gamma(st).is_some_and(|g| g > 0.0)
+}
+
 /// Refuse a film beside a static drop that cannot be run, naming the drop file's field.
 pub fn validate_beside(drop: &DropletExperiment) -> Result<(), Refusal> {
     let Some(e) = FilmExperiment::beside(drop) else {
         return Ok(());
     };
-    if drop.fluid.pif.is_none()
-        && !matches!(
-            drop.surface_tension,
-            SurfaceTensionConfig::Pismf { .. } | SurfaceTensionConfig::PismfEnergy { .. }
-        )
-    {
+    if !has_pair_forces(&drop.fluid, &drop.surface_tension) {
         return v::refuse(
             "film",
-            "needs pair forces to measure (fluid.pif, or surface_tension pismf or pismf_energy): this drop's σ is prescribed or zero",
+            "needs pair forces to measure (fluid.pif with a positive strength, or surface_tension pismf or pismf_energy with a positive gamma): this drop's σ is prescribed or zero",
         );
     }
     // The film's own refusals, renamed to where the drop file sets the value.
@@ -336,14 +348,22 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
             )
         }
     }
-    let pair_surface_force = matches!(
-        e.surface_tension,
-        SurfaceTensionConfig::Pismf { .. } | SurfaceTensionConfig::PismfEnergy { .. }
-    );
-    if e.fluid.pif.is_none() && !pair_surface_force {
+    if let Some(p) = &e.fluid.pif {
+        // Before the zero test below, so that a negative strength is refused as one.
+        v::non_negative("fluid.pif.strength", p.strength)?;
+    }
+    if !has_pair_forces(&e.fluid, &e.surface_tension) {
+        // Name the zero that leaves the film without pair forces, if one does.
+        let (field, what) = if e.fluid.pif.is_some() {
+            ("fluid.pif.strength", "is 0")
+        } else if pismf_gamma(&e.surface_tension).is_some() {
+            ("surface_tension.gamma", "is 0")
+        } else {
+            ("fluid.pif", "is required")
+        };
         return v::refuse(
-            "fluid.pif",
-            "is required: a film measures the surface tension of pair forces, and this fluid has none (give fluid.pif, or surface_tension {\"model\": \"pismf\"} or \"pismf_energy\")",
+            field,
+            format!("{what}: a film measures the surface tension of pair forces, and this fluid has none (give fluid.pif a positive strength, or surface_tension {{\"model\": \"pismf\"}} or \"pismf_energy\" a positive gamma)"),
         );
     }
     v::kernel(&e.kernel)?;

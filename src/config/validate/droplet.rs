@@ -50,6 +50,13 @@ pub fn droplet(e: &DropletExperiment, oscillating: bool) -> Result<(), Refusal> 
         );
     }
     pif(&e.fluid.pif, support, dr.box_length)?;
+    if let (true, Perturbation::Ellipse { amplitude, .. }) =
+        (oscillating, e.oscillation.perturbation)
+    {
+        // Before the box test below, which 1 + ε enters: an ε of 1e300 is the amplitude's
+        // fault, not the radius's.
+        in_range("oscillation.perturbation.amplitude", amplitude, 0.0, 0.5)?;
+    }
     // The drop's widest extent: an ellipse reaches R(1 + ε) along x.
     let stretch = match (oscillating, e.oscillation.perturbation) {
         (true, Perturbation::Ellipse { amplitude, .. }) => 1.0 + amplitude.abs(),
