@@ -235,6 +235,36 @@ fn the_incremental_projection_is_refused_where_it_was_not_measured() {
     );
 }
 
+/// A tolerance that no check of the fluid reads is refused, not ignored: the Newtonian ones
+/// for an Oldroyd-B fluid, the Oldroyd-B one for a Newtonian fluid.
+#[test]
+fn a_tolerance_for_another_fluid_is_refused() {
+    let polymer = GOOD.replace(
+        r#""viscosity": 0.1 }"#,
+        r#""viscosity": 0.1, "polymer": { "viscosity": 0.4, "relaxation_time": 0.25 } }"#,
+    );
+    assert_ne!(polymer, GOOD, "GOOD no longer has a viscosity of 0.1");
+    let with_checks = |text: &str, checks: &str| {
+        text.replacen(
+            r#""transient_periods": 1 }"#,
+            &format!(r#""transient_periods": 1 }}, "checks": {{ {checks} }}"#),
+            1,
+        )
+    };
+    for field in ["g_loss_relative", "g_storage_relative"] {
+        refused(
+            &with_checks(&polymer, &format!(r#""{field}": 0.02"#)),
+            &format!("checks.{field}"),
+            "checks.viscoelastic_relative instead",
+        );
+    }
+    refused(
+        &with_checks(GOOD, r#""viscoelastic_relative": 0.02"#),
+        "checks.viscoelastic_relative",
+        "no polymer",
+    );
+}
+
 /// An ellipse amplitude far out of range is refused as the amplitude, not as a drop too large
 /// for its box (the box test takes the stretched radius R(1 + ε)).
 #[test]

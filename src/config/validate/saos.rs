@@ -211,8 +211,47 @@ pub fn saos(e: &SaosExperiment) -> Result<(), Refusal> {
         "checks.viscoelastic_relative",
         e.checks.viscoelastic_relative,
     )?;
+    unused_tolerances(e)?;
     output(&e.output)?;
     threads(e.threads)?;
     let runs = concurrent(e.saos.omega.values().len(), e.threads);
     memory::check("box.particles", d, n, e.kernel.h_over_dx, runs)
+}
+
+/// Refuse a tolerance set away from its default that no check of this fluid reads: a
+/// Newtonian one for an Oldroyd-B fluid, or the Oldroyd-B one for a Newtonian fluid, would
+/// otherwise be ignored while the checks held another. (A PIF fluid has no reference, so it
+/// reads none; maps patch their PIF into files that set the Newtonian ones, which stay allowed.)
+fn unused_tolerances(e: &SaosExperiment) -> Result<(), Refusal> {
+    if e.fluid.pif.is_some() {
+        return Ok(());
+    }
+    let (c, d) = (&e.checks, crate::config::ChecksConfig::default());
+    if e.fluid.polymer.is_some() {
+        for (field, x, default) in [
+            (
+                "checks.g_loss_relative",
+                c.g_loss_relative,
+                d.g_loss_relative,
+            ),
+            (
+                "checks.g_storage_relative",
+                c.g_storage_relative,
+                d.g_storage_relative,
+            ),
+        ] {
+            if x != default {
+                return refuse(
+                    field,
+                    "is the Newtonian checks' tolerance, and this fluid's polymer makes its checks Oldroyd-B ones: set checks.viscoelastic_relative instead",
+                );
+            }
+        }
+    } else if c.viscoelastic_relative != d.viscoelastic_relative {
+        return refuse(
+            "checks.viscoelastic_relative",
+            "is the Oldroyd-B checks' tolerance, and this fluid has no polymer: set checks.g_loss_relative and checks.g_storage_relative instead",
+        );
+    }
+    Ok(())
 }
