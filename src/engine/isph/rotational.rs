@@ -8,8 +8,9 @@
 //! SPH ones). The pressure gradient the scheme applies is therefore that of
 //! p − (ν Δt/2) L p, not of the PPE's p: an O(ν Δt ∇²p) error that makes the pressure first
 //! order in time however accurate the velocity (Brown, Cortez & Minion 2001, J. Comput. Phys.
-//! 168, eq. 3.11; the −ν∇·ũ/2 of the rotational incremental scheme, Timmermans, Minev & van de
-//! Vosse 1996). With the one-solve projection L p = ρ D u*/Δt, so the correction is
+//! 168; the −ν∇·ũ/2 of the rotational incremental scheme, Timmermans, Minev & van de Vosse
+//! 1996). Measured here it is not the only first-order term: with the correction the pressure
+//! stays first order in time (README, "Rotational pressure"). With the one-solve projection L p = ρ D u*/Δt, so the correction is
 //! −(μ/2) D u*, the rotational form's term; with the incremental projection L p also holds
 //! the defect (L − D G) p̃, which the matrix product below includes. The velocity is not
 //! touched: the projection has used p, and the corrected pressure is what the step's
