@@ -223,6 +223,12 @@ fn bad_films_are_refused_by_name() {
     let no_pif =
         |strength: &str| good.replace(r#""strength": 0.03"#, &format!(r#""strength": {strength}"#));
     check(no_pif("0") + "}", "fluid.pif.strength", "is 0");
+    // Beside a surface force as well: its "PIF alone" part would have no forces at all.
+    check(
+        no_pif("0") + r#", "surface_tension": {"model": "pismf", "gamma": 1.0}}"#,
+        "fluid.pif.strength",
+        "is 0",
+    );
     check(no_pif("-0.03") + "}", "fluid.pif.strength", "≥ 0");
     check(
         good.replace(

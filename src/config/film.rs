@@ -349,14 +349,20 @@ pub fn validate(e: &FilmExperiment) -> Result<(), Refusal> {
         }
     }
     if let Some(p) = &e.fluid.pif {
-        // Before the zero test below, so that a negative strength is refused as one.
+        // Before the zero test, so that a negative strength is refused as one.
         v::non_negative("fluid.pif.strength", p.strength)?;
+        // Beside a surface force too: its "PIF alone" part would be a film of no forces, whose
+        // σ = 0 makes the additivity answer hold by construction.
+        if p.strength == 0.0 {
+            return v::refuse(
+                "fluid.pif.strength",
+                "is 0: a film measures the surface tension of pair forces, and a PIF of no strength has none (give it a positive strength, or leave fluid.pif out)",
+            );
+        }
     }
     if !has_pair_forces(&e.fluid, &e.surface_tension) {
         // Name the zero that leaves the film without pair forces, if one does.
-        let (field, what) = if e.fluid.pif.is_some() {
-            ("fluid.pif.strength", "is 0")
-        } else if pismf_gamma(&e.surface_tension).is_some() {
+        let (field, what) = if pismf_gamma(&e.surface_tension).is_some() {
             ("surface_tension.gamma", "is 0")
         } else {
             ("fluid.pif", "is required")

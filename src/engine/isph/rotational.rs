@@ -12,7 +12,8 @@
 //! 1996). Measured here it is not the only first-order term: with the correction the pressure
 //! stays first order in time (README, "Rotational pressure"). With the one-solve projection L p = ρ D u*/Δt, so the correction is
 //! −(μ/2) D u*, the rotational form's term; with the incremental projection L p also holds
-//! the defect (L − D G) p̃, which the matrix product below includes. The velocity is not
+//! the defect (L − D G) p̃, and after projection sweeps their corrections, which the matrix
+//! product below includes either way. The velocity is not
 //! touched: the projection has used p, and the corrected pressure is what the step's
 //! observables (and the incremental projection's next prediction) see.
 
