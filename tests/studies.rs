@@ -311,6 +311,14 @@ fn bad_stability_cases_are_refused_with_the_field() {
             "particles",
             "at least 8",
         ),
+        // Two steps for one case: the experiment's fixed one and a multiple of a limit.
+        (
+            one(
+                r#", "patch": { "solver": { "dt": 0.001 } }, "dt": { "limit": "cfl", "factor": 2 }"#,
+            ),
+            "cases[0].dt",
+            "fixes its step",
+        ),
     ];
     for (text, field, reason) in cases {
         let (f, r) = stability(&text).expect_err(&text);
@@ -426,12 +434,28 @@ fn bad_tuning_files_are_refused_with_the_field() {
             r#"{ "name": "t", "map": ".", "target": { "relaxation_time": 0, "sigma": 0.3 } }"#,
             "target.relaxation_time",
         ),
+        // No map folder at all, in the file or by `--map`.
+        (
+            r#"{ "name": "t", "target": { "mu_eff": 0.1, "sigma": 0.3 } }"#,
+            "map",
+        ),
     ];
     for (text, field) in cases {
         let (_d, f) = write(text);
         let (got, reason) = field_of(rheo::config::tune::load_tune(&f, None).expect_err(text));
         assert_eq!(got, field, "{text}: {reason}");
     }
+    // `--map` stands in for the file's `map`: it had been refused as "missing field `map`"
+    // although the flag named the folder (here one without a map, refused for that).
+    let (_d, f) = write(r#"{ "name": "t", "target": { "mu_eff": 0.1, "sigma": 0.3 } }"#);
+    let elsewhere = tempfile::tempdir().unwrap();
+    let (got, reason) = field_of(
+        rheo::config::tune::load_tune(&f, Some(elsewhere.path())).expect_err("no map.json"),
+    );
+    assert!(
+        got == "map" && reason.contains("no map.json"),
+        "{got}: {reason}"
+    );
 }
 
 /// Paths inside a study file mean the study file's folder, not the current directory: a study
@@ -542,5 +566,57 @@ fn a_study_resolves_its_experiment_against_its_own_folder() {
     assert!(
         note.contains("did not run") && note.contains("at most 1e9"),
         "{note}"
+    );
+}
+
+#[test]
+fn a_stability_case_steps_at_its_experiments_fixed_step() {
+    // `solver.dt` had been ignored: a step 60 times the CFL limit ran adaptively and was
+    // reported stable, while `rheo taylor-green` on the same file stops at its first step.
+    let dir = tempfile::tempdir().unwrap();
+    let cases = dir.path().join("cases.json");
+    std::fs::write(
+        &cases,
+        format!(
+            r#"{{ "name": "s", "cases": [
+                {{ "name": "fine", {TG}, "patch": {{ "particles": 16, "solver": {{ "dt": 0.002 }} }}, "duration": 0.02, "expect": "stable" }},
+                {{ "name": "coarse", {TG}, "patch": {{ "particles": 16, "solver": {{ "dt": 0.2 }} }}, "duration": 0.6, "expect": "stops" }}
+            ] }}"#
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = common::rheo(&[
+        "stability",
+        cases.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let csv = std::fs::read_to_string(out.join("stability.csv")).unwrap();
+    let row = |name: &str| {
+        csv.lines()
+            .find(|l| l.starts_with(&format!("{name},")))
+            .unwrap_or_else(|| panic!("no row {name} in\n{csv}"))
+            .to_string()
+    };
+    // 0.02 / 0.002 = 10 steps of exactly the fixed step, labelled as such.
+    let fine = row("fine");
+    assert!(
+        fine.contains("fixed 0.002") && fine.contains(",stable,10,"),
+        "{fine}"
+    );
+    let coarse = row("coarse");
+    assert!(
+        coarse.contains("fixed 0.2") && coarse.contains(",stopped,"),
+        "{coarse}"
     );
 }

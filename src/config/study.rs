@@ -499,6 +499,21 @@ pub fn load_stability(path: &Path) -> Result<(StabilityStudy, Vec<Experiment>), 
             .case
             .load_patched(&file, &[&own], &format!("case `{}`", c.name))
             .map_err(|e| e.named_by(path, &format!("cases[{k}].experiment")))?;
+        // A multiple of a limit and a fixed step are two different steps: which one the case
+        // tests would otherwise be a silent choice.
+        let fixed = match &exp {
+            Experiment::TaylorGreen(t) => t.solver.dt,
+            Experiment::Saos(e) => e.solver.dt,
+            Experiment::StaticDroplet(e) | Experiment::OscillatingDroplet(e) => e.solver.dt,
+            Experiment::Film(e) => e.solver.dt,
+        };
+        if let (Some(_), Some(f)) = (c.dt, fixed) {
+            return Err(ConfigError::invalid(
+                path,
+                format!("cases[{k}].dt"),
+                format!("the case's experiment fixes its step (solver.dt = {f}); a case steps either at that fixed step or at a multiple of a limit, not both: drop one"),
+            ));
+        }
         // The vortex's own t_end is bounded by its decay; a case stepping it longer must be too.
         if let Experiment::TaylorGreen(t) = &exp {
             let longest = super::validate::taylor_green_lifetime(t.reynolds);

@@ -69,7 +69,8 @@ pub struct PifTune {
     /// Name (also the default output folder name).
     pub name: String,
     /// Results folder of an assembled map (`rheo map` or `rheo merge` output), relative to
-    /// the tuning file's folder.
+    /// the tuning file's folder; may be left out when `rheo tune --map DIR` names it.
+    #[serde(default)]
     pub map: String,
     /// The target.
     pub target: Target,
@@ -101,6 +102,13 @@ pub fn load_tune(path: &Path, map: Option<&Path>) -> Result<PifTune, ConfigError
     t.output.resolve(&super::base_dir(path));
     t.map = match map {
         Some(m) => m.display().to_string(),
+        None if t.map.is_empty() => {
+            return Err(ConfigError::invalid(
+                path,
+                "map",
+                "is required: name the assembled map's folder here or give `--map DIR`",
+            ))
+        }
         None => super::resolve(&super::base_dir(path), &t.map)
             .display()
             .to_string(),

@@ -11,9 +11,11 @@ use std::path::Path;
 
 fn case_row(study: &StabilityStudy, r: &CaseResult) -> Row {
     let c = study.cases.iter().find(|c| c.name == r.name);
-    let dt = c.and_then(|c| c.dt).map_or("adaptive".to_string(), |d| {
-        format!("{}x {:?}", d.factor, d.limit)
-    });
+    let dt = match (c.and_then(|c| c.dt), r.fixed_dt) {
+        (Some(d), _) => format!("{}x {:?}", d.factor, d.limit),
+        (None, Some(f)) => format!("fixed {f}"),
+        (None, None) => "adaptive".to_string(),
+    };
     row(vec![
         ("case", r.name.clone().into()),
         (

@@ -36,6 +36,9 @@ pub struct CaseResult {
     pub max_step_displacement_over_h: f64,
     /// Mean step (time).
     pub dt_mean: f64,
+    /// The experiment's fixed `solver.dt` that the case stepped with (time); none when adaptive.
+    #[serde(default)]
+    pub fixed_dt: Option<f64>,
     /// The limits at the first step (time; infinite where a limit does not apply).
     pub limits_at_start: TimestepLimits,
     /// Which limit was the smallest at the first step.
@@ -96,7 +99,11 @@ impl<const D: usize> TimeStep<D> for CaseStep {
                 }
                 factor * l
             }
-            None => limits.min().min(self.cap),
+            // The experiment's fixed step is what the case tests, as in its own protocol.
+            None => sim
+                .settings()
+                .dt
+                .unwrap_or_else(|| limits.min().min(self.cap)),
         };
         if let Some(d) = out_of_reach(sim, self.duration - sim.t(), dt) {
             if sim.steps() == 0 {
@@ -187,6 +194,7 @@ fn drive<const D: usize>(
         duration: case.duration,
         max_step_displacement_over_h: max_disp,
         dt_mean: sim.t() / sim.steps().max(1) as f64,
+        fixed_dt: sim.settings().dt.filter(|_| case.dt.is_none()),
         limits_at_start: limits,
         binding_limit: binding,
         dt_over_smallest_limit: ratio,
