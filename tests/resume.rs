@@ -116,9 +116,27 @@ fn ctrl_c_stops_cleanly_and_the_sweep_resumes() {
     let finished = rows(&out);
     assert!(!finished.is_empty() && finished.len() < 5, "{finished:?}");
     assert!(finished.iter().all(|(_, l)| !l.contains("interrupted")));
+    // What finished is summarised, but not as a pass of the sweep: the frequencies that did
+    // not run fail one check (it had read PASS with 2 of 5 rows).
+    let missing = |s: &rheo::results::Summary| {
+        s.checks
+            .iter()
+            .filter(|c| c.check == "every run of the file finished")
+            .map(|c| c.verdict)
+            .collect::<Vec<_>>()
+    };
+    let s = common::summary(&out);
+    assert_eq!(
+        missing(&s),
+        [rheo::results::Verdict::Fail],
+        "{:?}",
+        s.checks
+    );
+    assert_eq!(s.verdict, rheo::results::Verdict::Fail);
     let o = resume(&file, &out, &[]);
     assert!(matches!(o.status.code(), Some(0 | 1)));
     assert_eq!(rows(&out).len(), 5);
+    assert!(missing(&common::summary(&out)).is_empty());
 }
 
 #[test]

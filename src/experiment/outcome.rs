@@ -74,6 +74,16 @@ impl Outcome {
         }
     }
 
+    fn checks_mut(&mut self) -> &mut Vec<Check> {
+        match self {
+            Self::Saos { checks, .. }
+            | Self::StaticDroplet { checks, .. }
+            | Self::OscillatingDroplet { checks, .. }
+            | Self::TaylorGreen { checks, .. }
+            | Self::Film { checks, .. } => checks,
+        }
+    }
+
     /// Each run's cost and whether it stopped early.
     pub fn costs(&self) -> Vec<(&Cost, bool)> {
         match self {
@@ -135,9 +145,27 @@ impl Outcome {
 }
 
 impl Experiment {
-    /// Reduce the records of its units (any order; units without a record are left out) to
-    /// its figures and checks.
+    /// Reduce the records of its units (any order) to its figures and checks; units without a
+    /// record (an interrupted run) are left out of the figures and fail one check, so that
+    /// what finished is never summarised as a pass of the whole.
     pub fn conclude(&self, runs: Vec<UnitRun>) -> Outcome {
+        let asked = self.units().len();
+        let have = runs.len();
+        let mut outcome = self.conclude_records(runs);
+        if have < asked {
+            outcome.checks_mut().push(Check::holds(
+                "every run of the file finished",
+                Some(have as f64),
+                false,
+                format!(
+                    "{have} of {asked} runs have a record (interrupted): `--resume` runs the rest"
+                ),
+            ));
+        }
+        outcome
+    }
+
+    fn conclude_records(&self, runs: Vec<UnitRun>) -> Outcome {
         match self {
             Self::Saos(e) => {
                 let mut rs: Vec<saos::SaosRun> = runs
