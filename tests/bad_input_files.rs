@@ -272,6 +272,12 @@ fn an_out_that_is_a_file_is_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("is a file, not a folder"), "{err}");
+    // A folder inside a file (exit 3 before: 'Not a directory' on making it).
+    let inside = file.join("sub");
+    let o = rheo_sweep(&file, &inside, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot be made inside it"), "{err}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), GOOD);
     drop(dir);
 }

@@ -187,6 +187,16 @@ fn shards_merge_to_the_unsharded_map_and_resume_keeps_points() {
     ]);
     assert_eq!(into.status.code(), Some(2));
     assert!(!foreign.join("map.json").exists() && !foreign.join("points").exists());
+    // Nor into one of its own shards (it had cleared the shard's points and written all).
+    let own = run(&[
+        "merge",
+        "--out",
+        shards[0].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+    ]);
+    assert_eq!(own.status.code(), Some(2));
+    assert_eq!(read_points(&shards[0]).unwrap().len(), 5);
     let both = run(&[
         "merge",
         "--out",

@@ -13,10 +13,21 @@ use std::path::{Path, PathBuf};
 
 /// Where results go: `--out`, else the file's `output.folder`, else `reports/<name>`.
 pub fn results_folder(name: &str, folder: Option<&str>, out: Option<&Path>) -> PathBuf {
-    match (out, folder) {
+    let dir = match (out, folder) {
         (Some(o), _) => o.to_path_buf(),
         (None, Some(f)) => PathBuf::from(f),
         (None, None) => PathBuf::from("reports").join(name),
+    };
+    // `a/./` names `a`, but creating it literally fails on the trailing `.` (exit 3 had
+    // followed for a folder that could be made).
+    let tidy: PathBuf = dir
+        .components()
+        .filter(|c| !matches!(c, std::path::Component::CurDir))
+        .collect();
+    if tidy.as_os_str().is_empty() {
+        PathBuf::from(".")
+    } else {
+        tidy
     }
 }
 
@@ -148,4 +159,19 @@ pub fn run(protocol: Protocol, args: &RunArgs) -> super::Outcome {
     Ok(Finished {
         as_expected: outcome.checks().iter().all(|c| c.verdict.is_ok()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_results_folder_is_named_without_its_dot_components() {
+        let out = |p: &str| results_folder("n", None, Some(Path::new(p)));
+        assert_eq!(out("/tmp/a/./"), PathBuf::from("/tmp/a"));
+        assert_eq!(out("./a/./b/."), PathBuf::from("a/b"));
+        assert_eq!(out("."), PathBuf::from("."));
+        assert_eq!(results_folder("n", Some("x/."), None), PathBuf::from("x"));
+        assert_eq!(results_folder("n", None, None), PathBuf::from("reports/n"));
+    }
 }

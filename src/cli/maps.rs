@@ -112,6 +112,19 @@ pub fn map(args: &RunArgs, shard: Option<Shard>) -> Outcome {
 /// `rheo merge --out OUT SHARD...`: the shards must be of one map and hold every point
 /// between them (else refused, nothing written).
 pub fn merge(out: &Path, shards: &[PathBuf], report: bool) -> Outcome {
+    // Merging into a shard would clear its points and leave it a whole map: its shard and
+    // the merge could then no longer be told apart.
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if let Some(s) = shards.iter().find(|s| same(out, s)) {
+        return Err(CliError::Refused(format!(
+            "--out {} is one of the shards being merged ({}): merge into a folder of its own",
+            out.display(),
+            s.display()
+        )));
+    }
     let (record, recs) =
         output::map::read_shards(shards).map_err(|e| CliError::Refused(format!("{e:#}")))?;
     let recs = map::complete(&record.map, recs).map_err(|missing| {

@@ -166,6 +166,14 @@ pub fn refuse_input_folder(dir: &Path) -> Result<()> {
             dir.display()
         )));
     }
+    // A file on the way there would fail the folder's creation (exit 3) after the run began.
+    if let Some(file) = dir.ancestors().skip(1).find(|a| a.is_file()) {
+        bail!(OutRefused(format!(
+            "{} is a file, so {} cannot be made inside it",
+            file.display(),
+            dir.display()
+        )));
+    }
     let Ok(listing) = std::fs::read_dir(dir) else {
         return Ok(());
     };
