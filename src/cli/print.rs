@@ -229,15 +229,16 @@ fn films(
     say!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in runs {
         say!(
-            "| {} | {:.4} | {:.4} | {:.5e} | {:.1e} | {} | {:.3e} | {:.3e} | {} | {} | {:.1} | {:.2} |",
+            "| {} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.2} |",
             r.part.name(),
             r.thickness,
             r.width,
-            r.sigma,
-            r.sigma_se,
+            // A failed film has no σ: "-" as in the CSV's empty cell, not NaN.
+            sci(Some(r.sigma).filter(|x| x.is_finite()), 5),
+            sci(Some(r.sigma_se).filter(|x| x.is_finite()), 1),
             sci(r.cleaving_sigma, 4),
-            r.normal_stress_bulk,
-            r.pair_pressure_bulk,
+            sci(Some(r.normal_stress_bulk).filter(|x| x.is_finite()), 3),
+            sci(Some(r.pair_pressure_bulk).filter(|x| x.is_finite()), 3),
             r.cost.particles,
             r.cost.steps,
             r.cost.wall_s,

@@ -31,9 +31,10 @@ pub fn static_row(exp: &DropletExperiment, r: &StaticRun) -> Row {
             "laplace_jump_expected",
             opt(expected.map(|s| laplace_jump(exp.dimension, s, r.radius))),
         ),
-        ("sigma", r.sigma.into()),
+        // A run that broke down measured nothing: its σ (the state at the breakdown, 3.6·10⁵
+        // once) and its error are empty cells; the pressures stay, as the diagnostic's state.
+        ("sigma", opt(Some(r.sigma).filter(|_| r.failure.is_none()))),
         ("sigma_expected", opt(expected)),
-        // A run that broke down measured nothing.
         (
             "sigma_error",
             opt(sigma_error(r.sigma, expected).filter(|_| r.failure.is_none())),
