@@ -474,14 +474,24 @@ fn bench_refuses_bad_and_conflicting_flags() {
 }
 
 /// Exit code 2 is a refused input and nothing else: a run that cannot write its results
-/// (the output folder is a file) exits 3; `rheo report` on a folder that is not there is a
-/// refused argument.
+/// (a folder where its table goes) exits 3; an output folder inside a file is known before
+/// anything runs and refused (it had exited 3 after the run began); `rheo report` on a folder
+/// that is not there is a refused argument.
 #[test]
 fn failures_that_are_not_refusals_have_their_own_exit_code() {
     let (dir, file, _) = experiment(GOOD);
     let blocker = dir.path().join("blocker");
     std::fs::write(&blocker, "a file where the output folder should be").unwrap();
     let o = rheo_sweep(&file, &blocker.join("out"), &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(out.join("saos.csv/in_the_way")).unwrap();
+    let o = rheo_sweep(&file, &out, &[]);
     assert_eq!(
         o.status.code(),
         Some(3),
