@@ -305,6 +305,43 @@ fn the_rotational_pressure_is_refused_where_it_does_not_hold() {
     }
 }
 
+/// The fourth-order viscous correction corrects the moment-corrected Laplacian of a Newtonian
+/// fluid in a periodic box: with a free surface, without the moment correction or the kernel
+/// correction, with the central operator or with a polymer it is refused by name.
+#[test]
+fn the_fourth_order_viscous_correction_is_refused_where_it_does_not_hold() {
+    refused_by(
+        "oscillate",
+        &drop_with_solver(r#""fourth_order_viscous": true"#),
+        "solver.fourth_order_viscous",
+        "without a free surface",
+    );
+    for solver in [
+        r#""moment_correction": "off""#,
+        r#""kernel_correction": false"#,
+        r#""viscous_operator": "central", "viscous_integration": "explicit""#,
+    ] {
+        refused_by(
+            "taylor-green",
+            &format!(
+                r#"{{ "name": "t", "reynolds": 100, "particles": 16, "t_end": 0.1,
+  "solver": {{ "fourth_order_viscous": true, {solver} }} }}"#
+            ),
+            "solver.fourth_order_viscous",
+            "moment-corrected",
+        );
+    }
+    let polymer = std::fs::read_to_string(common::bundled("saos_oldroyd_b.json"))
+        .unwrap()
+        .replacen('{', r#"{ "solver": { "fourth_order_viscous": true },"#, 1);
+    refused_by(
+        "sweep",
+        &polymer,
+        "solver.fourth_order_viscous",
+        "Newtonian",
+    );
+}
+
 /// The quadratic fit replaces the corrected operators, so it is refused without them.
 #[test]
 fn a_quadratic_gradient_without_the_kernel_correction_is_refused() {

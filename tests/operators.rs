@@ -554,3 +554,44 @@ fn the_shepard_average_keeps_a_smooth_field_and_damps_the_checkerboard() {
     );
     assert!(lam_cb.abs() < 0.05, "checkerboard damped: λ = {lam_cb}");
 }
+
+/// The fourth-order viscous correction: a Laplacian exact for quadratics sees the shear wave
+/// sin(2πy) of the bundled SAOS box (48², h = 1.5 L0) as −k²(1 − δ), δ = 0.2064% from the
+/// lattice symbol 1 − C Σ_j F_j (1 − cos k·r_j)/k² with F = −W′/r (a sum over the lattice in
+/// Python, independent of this code; the operator's η² = 0.01 h² in F's denominator moves it by
+/// 0.3%, hence the 1% tolerance); L u − γh² L(L u) with the kernel's γh² must leave under 0.005%
+/// (the symbol predicts 0.0011%), and on a jittered set still cut it tenfold.
+#[test]
+fn the_fourth_order_correction_removes_the_smooth_modes_viscosity_deficit() {
+    use rheo::engine::consistent_laplacian::fourth_order_coefficient;
+    for &jitter in &[0.0, 0.03] {
+        let c = cloud::<2>(48, 1.5, 0.01, jitter);
+        let (gamma_h2, _) = fourth_order_coefficient(&c.kernel, c.l0);
+        let k2 = 4.0 * PI * PI;
+        let u: Vec<Vect<2>> = c
+            .pos
+            .iter()
+            .map(|r| Vect::<2>::new((2.0 * PI * r[1]).sin(), 0.0))
+            .collect();
+        let (_, lap) = both_laplacians(&c, &u);
+        let lap_u: Vec<Vect<2>> = (0..u.len())
+            .map(|i| Vect::<2>::new(lap[2 * i], lap[2 * i + 1]))
+            .collect();
+        let (_, lap2) = both_laplacians(&c, &lap_u);
+        // The deficit of the mode's amplitude under an operator, by projection on the mode.
+        let deficit = |l: &dyn Fn(usize) -> f64| {
+            let num: f64 = (0..u.len()).map(|i| l(i) * u[i][0]).sum();
+            let den: f64 = u.iter().map(|v| -k2 * v[0] * v[0]).sum();
+            1.0 - num / den
+        };
+        let plain = deficit(&|i| lap[2 * i]);
+        let fourth = deficit(&|i| lap[2 * i] - gamma_h2 * lap2[2 * i]);
+        println!("jitter {jitter}: deficit {plain:.4e}, corrected {fourth:.4e}");
+        if jitter == 0.0 {
+            assert!((plain - 2.064e-3).abs() < 0.02e-3, "{plain}");
+            assert!(fourth.abs() < 5e-5, "{fourth}");
+        } else {
+            assert!(fourth.abs() < 0.1 * plain.abs(), "{fourth} against {plain}");
+        }
+    }
+}

@@ -8,6 +8,7 @@
 //! makes L_i f = tr H. On an isotropic support B_i = c_i I, the scalar renormalisation.
 
 use super::domain::Vect;
+use super::kernel::WendlandC4;
 use super::neighbours::Pairs;
 use nalgebra::{Const, DimMin, SMatrix, SVector};
 use rayon::prelude::*;
@@ -146,4 +147,59 @@ fn defect<T, const D: usize>(
         }
         *d = sum * (2.0 * volume);
     });
+}
+
+/// The fourth-order correction's coefficient γh² (length²) and a bound on the Laplacian's
+/// largest eigenvalue (1/length²), from lattice sums of F = −W′/r over the cubic lattice of
+/// spacing `l0`. A Laplacian exact for quadratics gets a smooth mode e^{ik·x} as
+/// −k²(1 − γ(kh)²): its fourth moment, ΣF (k·r)⁴/24 against ΣF (k·r)²/2, averaged over the
+/// directions of k, gives γh² = ΣF r⁴ / (4(D+2) ΣF r²). So ∇²u = L u − γh² L(L u) + O(h⁴) on
+/// the smooth part (README, "Fourth-order viscous Laplacian"). The largest eigenvalue is the
+/// symbol C Σ F (1 − cos k·r) at the lattice's corner mode k = (π/L0, …), the checkerboard,
+/// 2C Σ_{odd} F over the sites with an odd index sum (C = 2D/ΣF r², the normalisation; a
+/// scan over k finds no larger value at h = 1.2–2 L0 in 2D).
+pub fn fourth_order_coefficient<const D: usize>(kernel: &WendlandC4<D>, l0: f64) -> (f64, f64) {
+    let m = (kernel.support() / l0).ceil() as i64 + 1;
+    let (mut odd, mut f2, mut f4) = (0.0, 0.0, 0.0);
+    let side = (2 * m + 1) as usize;
+    for cell in 0..side.pow(D as u32) {
+        let (mut r2, mut sum) = (0.0, 0i64);
+        let mut c = cell;
+        for _ in 0..D {
+            let k = (c % side) as i64 - m;
+            c /= side;
+            let x = k as f64 * l0;
+            r2 += x * x;
+            sum += k;
+        }
+        if r2 == 0.0 {
+            continue;
+        }
+        let f = -kernel.dw_dr_over_r(r2.sqrt());
+        if sum % 2 != 0 {
+            odd += f;
+        }
+        f2 += f * r2;
+        f4 += f * r2 * r2;
+    }
+    let d = D as f64;
+    (f4 / (4.0 * (d + 2.0) * f2), 2.0 * (2.0 * d / f2) * odd)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_fourth_order_coefficient_and_the_largest_eigenvalue_match_the_lattice_symbol() {
+        // Independent references (a Python sum over the lattice, F = −W′/r): γh² = 0.1203 L0²
+        // and 0.0917 L0² at h = 1.5 and 1.3 L0, and the symbol's largest value over a 61 × 61
+        // scan of k, 3.8526 and 4.9211 / L0².
+        for (h, gamma, lambda) in [(1.5, 0.1203, 3.8526), (1.3, 0.0917, 4.9211)] {
+            let l0 = 0.02;
+            let (g, l) = fourth_order_coefficient(&WendlandC4::<2>::new(h * l0), l0);
+            assert!((g / (l0 * l0) / gamma - 1.0).abs() < 1e-3, "{h}: {g}");
+            assert!((l * l0 * l0 / lambda - 1.0).abs() < 1e-4, "{h}: {l}");
+        }
+    }
 }

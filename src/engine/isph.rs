@@ -290,6 +290,15 @@ impl<const D: usize> Simulation<D> {
             .iter()
             .map(|f| f.timestep_limit(self.fluid.density, self.kernel.h))
             .fold(f64::INFINITY, f64::min);
+        if self.settings.fourth_order_viscous && self.moment_corrected() {
+            // With Crank–Nicolson on L, a mode of eigenvalue λ is stable while the explicit
+            // −νγh² L(L u^n) takes Δt νγh²λ² ≤ 2; half of that at the checkerboard's λ_max
+            // leaves room for a disordered set's larger one.
+            let (gamma_h2, lambda) =
+                super::consistent_laplacian::fourth_order_coefficient(&self.kernel, self.l0);
+            let nu = self.fluid.viscosity / self.fluid.density;
+            limits.viscous = limits.viscous.min(1.0 / (nu * gamma_h2 * lambda * lambda));
+        }
         limits
     }
 

@@ -81,6 +81,47 @@ impl<const D: usize> Simulation<D> {
                 .iter_mut()
                 .zip(&w.grad_p)
                 .for_each(|(a, d)| *a += d * nu);
+            if self.settings.fourth_order_viscous {
+                let (gamma_h2, _) =
+                    consistent_laplacian::fourth_order_coefficient(&self.kernel, self.l0);
+                // L u^n = M u^n + δ (δ in grad_p), then L(L u^n) the same way.
+                let corrected = |f: &[Vect<D>], defect: &[Vect<D>]| -> Vec<Vect<D>> {
+                    let mut out = defect.to_vec();
+                    let (mut col, mut m) = (vec![0.0; n], vec![0.0; n]);
+                    for c in 0..D {
+                        col.iter_mut().zip(f).for_each(|(x, u)| *x = u[c]);
+                        op.mul(&col, &mut m);
+                        out.iter_mut().zip(&m).for_each(|(o, v)| o[c] -= v);
+                    }
+                    out
+                };
+                let lap_u = corrected(&self.vel, &w.grad_p);
+                let d = Derivatives::new(
+                    Consistency::of(quadratic, true),
+                    &w.pairs,
+                    self.volume,
+                    &w.grad_corr,
+                    &w.psi,
+                );
+                d.velocity_gradient(&lap_u, &mut w.grad_u);
+                let mut defect = vec![Vect::<D>::zeros(); n];
+                consistent_laplacian::laplacian_moment_defect(
+                    &w.pairs,
+                    self.volume,
+                    &w.lap_tensor,
+                    self.settings
+                        .laplacian_correction
+                        .then_some(w.corr.as_slice()),
+                    &w.grad_u,
+                    &lap_u,
+                    &mut defect,
+                );
+                let lap2 = corrected(&lap_u, &defect);
+                w.acc
+                    .iter_mut()
+                    .zip(&lap2)
+                    .for_each(|(a, l)| *a -= l * (nu * gamma_h2));
+            }
         }
         // −∇²u^n, column-major n×D in w.rhs: every component in one pass over the matrix
         // (w.x holds u^n's columns until the solve's initial guess replaces them).

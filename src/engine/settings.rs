@@ -206,6 +206,13 @@ pub struct SolverSettings {
     /// config when off, like `incremental_projection`.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub rotational_pressure: bool,
+    /// Make the moment-corrected viscous Laplacian fourth order on smooth fields: −γh² L(L u^n)
+    /// joins the deferred correction, which removes the O((kh)²) viscosity deficit a smooth
+    /// mode sees (0.21% for the SAOS wave at 48², h 1.5 L0; `consistent_laplacian.rs`). Needs
+    /// the moment correction (periodic boxes); adds an explicit limit Δt ≤ 1/(ν γh² λ_max²).
+    /// Left out of a written config when off.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub fourth_order_viscous: bool,
     /// η² / h² in the Laplacian denominators.
     pub eta2_over_h2: f64,
     /// Viscous time integration.
@@ -283,6 +290,7 @@ impl Default for SolverSettings {
             projection_sweeps: 0,
             incremental_projection: false,
             rotational_pressure: false,
+            fourth_order_viscous: false,
             eta2_over_h2: 0.01,
             viscous_integration: ViscousIntegration::Auto,
             viscous_operator: ViscousOperator::Auto,

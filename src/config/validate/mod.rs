@@ -114,6 +114,16 @@ pub fn solver(s: &SolverSettings) -> Result<(), Refusal> {
             "corrects the pressure for the Crank–Nicolson viscous solve, which an explicit viscosity does not take: set solver.viscous_integration to \"implicit\" or \"auto\" with the \"laplacian\" operator",
         );
     }
+    if s.fourth_order_viscous
+        && (s.viscous_operator == ViscousOperator::Central
+            || s.moment_correction == MomentCorrection::Off
+            || !s.kernel_correction)
+    {
+        return refuse(
+            "solver.fourth_order_viscous",
+            "corrects the moment-corrected viscous Laplacian, which needs solver.kernel_correction, the \"laplacian\" operator and solver.moment_correction \"auto\" or \"viscous\"",
+        );
+    }
     if !(s.eta2_over_h2.is_finite() && (0.0..1.0).contains(&s.eta2_over_h2)) {
         return refuse(
             "solver.eta2_over_h2",
@@ -405,6 +415,14 @@ fn polymer(fluid: &FluidConfig, s: &SolverSettings) -> Result<(), Refusal> {
             "a polymer joins the implicit Laplacian viscous solve: use \"laplacian\" or \"auto\"",
         );
     }
+    if s.fourth_order_viscous {
+        // Its ν would include the polymer's implicit part, which depends on the step; not
+        // measured.
+        return refuse(
+            "solver.fourth_order_viscous",
+            "is for Newtonian fluids (with a polymer it was not measured): set it to false",
+        );
+    }
     Ok(())
 }
 
@@ -432,6 +450,7 @@ pub fn periodic_only(s: &SolverSettings, free_surface: bool) -> Result<(), Refus
     for (field, on) in [
         ("solver.incremental_projection", s.incremental_projection),
         ("solver.rotational_pressure", s.rotational_pressure),
+        ("solver.fourth_order_viscous", s.fourth_order_viscous),
     ] {
         if on {
             return refuse(
