@@ -58,25 +58,33 @@ impl<const D: usize> Simulation<D> {
             w.grad_u.resize(n, SMatrix::zeros());
             w.grad_p.resize(n, Vect::<D>::zeros());
             // The moments need the corrections built, so the raw sums are not a choice here.
-            Derivatives::new(
+            let derivatives = Derivatives::new(
                 Consistency::of(quadratic, true),
                 &w.pairs,
                 self.volume,
                 &w.grad_corr,
                 &w.psi,
-            )
-            .velocity_gradient(&self.vel, &mut w.grad_u);
-            consistent_laplacian::laplacian_moment_defect(
-                &w.pairs,
-                self.volume,
-                &w.lap_tensor,
-                self.settings
-                    .laplacian_correction
-                    .then_some(w.corr.as_slice()),
-                &w.grad_u,
-                &self.vel,
-                &mut w.grad_p,
             );
+            let corr = self
+                .settings
+                .laplacian_correction
+                .then_some(w.corr.as_slice());
+            // δ(f), the consistent Laplacian's difference from the matrix, through f's
+            // corrected gradient (left in `grad`).
+            let defect_of =
+                |f: &[Vect<D>], grad: &mut [SMatrix<f64, D, D>], out: &mut [Vect<D>]| {
+                    derivatives.velocity_gradient(f, grad);
+                    consistent_laplacian::laplacian_moment_defect(
+                        &w.pairs,
+                        self.volume,
+                        &w.lap_tensor,
+                        corr,
+                        grad,
+                        f,
+                        out,
+                    );
+                };
+            defect_of(&self.vel, &mut w.grad_u, &mut w.grad_p);
             w.acc
                 .iter_mut()
                 .zip(&w.grad_p)
@@ -96,26 +104,8 @@ impl<const D: usize> Simulation<D> {
                     out
                 };
                 let lap_u = corrected(&self.vel, &w.grad_p);
-                let d = Derivatives::new(
-                    Consistency::of(quadratic, true),
-                    &w.pairs,
-                    self.volume,
-                    &w.grad_corr,
-                    &w.psi,
-                );
-                d.velocity_gradient(&lap_u, &mut w.grad_u);
                 let mut defect = vec![Vect::<D>::zeros(); n];
-                consistent_laplacian::laplacian_moment_defect(
-                    &w.pairs,
-                    self.volume,
-                    &w.lap_tensor,
-                    self.settings
-                        .laplacian_correction
-                        .then_some(w.corr.as_slice()),
-                    &w.grad_u,
-                    &lap_u,
-                    &mut defect,
-                );
+                defect_of(&lap_u, &mut w.grad_u, &mut defect);
                 let lap2 = corrected(&lap_u, &defect);
                 w.acc
                     .iter_mut()
