@@ -149,8 +149,8 @@ fn defect<T, const D: usize>(
     });
 }
 
-/// The fourth-order correction's coefficient γh² (length²) and a bound on the Laplacian's
-/// largest eigenvalue (1/length²), from lattice sums of F = −W′/r over the cubic lattice of
+/// The fourth-order correction's coefficient γh² (length²) and the Laplacian's largest
+/// eigenvalue on the lattice (1/length²), from sums of F = −W′/r over the cubic lattice of
 /// spacing `l0`. A Laplacian exact for quadratics gets a smooth mode e^{ik·x} as
 /// −k²(1 − γ(kh)²): its fourth moment, ΣF (k·r)⁴/24 against ΣF (k·r)²/2, averaged over the
 /// directions of k, gives γh² = ΣF r⁴ / (4(D+2) ΣF r²). So ∇²u = L u − γh² L(L u) + O(h⁴) on
