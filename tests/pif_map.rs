@@ -318,6 +318,12 @@ fn bad_maps_are_refused_with_the_field() {
         "expect_failures[0]",
         "unknown field",
     );
+    // S = 5 is not on the strength axis: the expectation would excuse nothing.
+    refused(
+        |v| v["expect_failures"][0]["strength"] = 5.0.into(),
+        "expect_failures[0]",
+        "matches no point",
+    );
 }
 
 /// Tuning on a small map: a (Maxwell G, σ) target inside the map is reached within 5%

@@ -324,5 +324,20 @@ pub fn load_map(path: &Path) -> Result<(PifMap, Vec<Vec<Experiment>>), ConfigErr
         }
         all.push(row);
     }
+    // After the points' own refusals. An expectation that names no point is a typo (a value
+    // off the grid, or a γ in a map without one): it would excuse nothing.
+    let points = map.points();
+    for (k, e) in map.expect_failures.iter().enumerate() {
+        if !points.iter().any(|p| {
+            let (pif, gamma) = map.at(p);
+            e.matches(&pif, gamma)
+        }) {
+            return Err(ConfigError::invalid(
+                path,
+                format!("expect_failures[{k}]"),
+                "matches no point of the grid: each value it gives must be one the point has (an axis value, or the file's pif and gamma)",
+            ));
+        }
+    }
     Ok((map, all))
 }

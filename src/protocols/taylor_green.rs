@@ -63,7 +63,7 @@ impl TaylorGreenRun {
             l1_pressure: f64::NAN,
             energy_rate: f64::NAN,
             energy_rate_exact: f64::NAN,
-            max_step_displacement_over_h: 0.0,
+            max_step_displacement_over_h: f64::NAN,
             step_halving: None,
             cost: Cost::default(),
             history: Vec::new(),
