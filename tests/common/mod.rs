@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod refusal;
+pub mod study_files;
 
 use rheo::engine::domain::{PeriodicBox, Vect};
 use rheo::engine::kernel::WendlandC4;
