@@ -162,3 +162,57 @@ fn an_unsettled_run_is_flagged_in_its_checks() {
         assert!(note.contains("saos.steady_tolerance = "), "{note}");
     }
 }
+
+/// The fourth-order viscous Laplacian (`solver.fourth_order_viscous`, Crank–Nicolson on
+/// −M − γh² M²): a 32² sweep, whose shear wave the quadratic-exact operator sees with a
+/// viscosity deficit of about 0.46% (the lattice symbol's γ(kh)², kh = 0.29), must give
+/// G″ = μω within 0.06% at ω = 2 and 20 (measured −0.036% at both: the symbol's next term and
+/// the sheared lattice), with G′/(μω) as large as the default's (the term centred in time adds
+/// no phase), and its error at most 0.15 of the default's on the same file (measured −0.495%).
+#[test]
+fn the_fourth_order_viscous_laplacian_removes_the_g_loss_deficit() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mu, omegas) = (0.2, [2.0, 20.0]);
+    let sweep = |fourth: bool| -> Vec<(f64, f64)> {
+        let file = write(
+            dir.path(),
+            &format!("fourth_{fourth}.json"),
+            &format!(
+                r#"{{
+          "name": "fourth-{fourth}",
+          "dimension": 2,
+          "fluid": {{ "density": 1.5, "viscosity": 0.2 }},
+          "box": {{ "length": [0.8, 0.8], "particles": [32, 32] }},
+          "saos": {{ "amplitude": 0.3, "omega": [2.0, 20.0], "periods": 4, "transient_periods": 2 }},
+          "solver": {{ "fourth_order_viscous": {fourth} }}
+        }}"#
+            ),
+        );
+        let out = dir.path().join(format!("out_{fourth}"));
+        let o = common::run("sweep", &file, &out, &[]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(out.join("saos.csv")).unwrap();
+        let rows = columns(&csv, &["omega", "G_loss", "G_storage"]);
+        assert_eq!(rows.len(), omegas.len());
+        rows.iter()
+            .map(|r| (r[1] / (mu * r[0]) - 1.0, r[2] / (mu * r[0])))
+            .collect()
+    };
+    let (plain, fourth) = (sweep(false), sweep(true));
+    for (k, w) in omegas.iter().enumerate() {
+        let ((e0, s0), (e4, s4)) = (plain[k], fourth[k]);
+        println!(
+            "omega {w}: G'' error {:+.4}% (default {:+.4}%), G'/|G*| {:+.4}% (default {:+.4}%)",
+            100.0 * e4,
+            100.0 * e0,
+            100.0 * s4,
+            100.0 * s0
+        );
+        assert!(e4.abs() <= 6e-4, "omega {w}: G'' error {e4}");
+        assert!(e4.abs() <= 0.15 * e0.abs(), "omega {w}: {e4} against {e0}");
+        assert!(
+            (s4 - s0).abs() <= 0.1 * s0.abs().max(1e-5),
+            "omega {w}: G' {s4} against {s0}"
+        );
+    }
+}

@@ -51,6 +51,9 @@ impl<const D: usize> Simulation<D> {
             }
             return Ok(0);
         }
+        let implicit = self.settings.viscous_integration != ViscousIntegration::Explicit;
+        // With the fourth-order correction under Crank–Nicolson: γh² and M² u^n.
+        let mut fourth: Option<(f64, Vec<Vect<D>>)> = None;
         if moments {
             // Deferred correction: the corrected Laplacian's difference from the matrix, taken
             // at u^n, joins the explicit acceleration (grad_u and grad_p are free until the
@@ -92,21 +95,29 @@ impl<const D: usize> Simulation<D> {
             if self.settings.fourth_order_viscous {
                 let (gamma_h2, _) =
                     consistent_laplacian::fourth_order_coefficient(&self.kernel, self.l0);
-                // L u^n = M u^n + δ (δ in grad_p), then L(L u^n) the same way.
+                // L u^n = δ − M u^n (δ in grad_p), then L(L u^n) the same way.
                 let corrected = |f: &[Vect<D>], defect: &[Vect<D>]| -> Vec<Vect<D>> {
                     let mut out = defect.to_vec();
-                    let (mut col, mut m) = (vec![0.0; n], vec![0.0; n]);
-                    for c in 0..D {
-                        col.iter_mut().zip(f).for_each(|(x, u)| *x = u[c]);
-                        op.mul(&col, &mut m);
-                        out.iter_mut().zip(&m).for_each(|(o, v)| o[c] -= v);
+                    for (o, m) in out.iter_mut().zip(matrix_times(&op, f)) {
+                        *o -= m;
                     }
                     out
                 };
                 let lap_u = corrected(&self.vel, &w.grad_p);
                 let mut defect = vec![Vect::<D>::zeros(); n];
                 defect_of(&lap_u, &mut w.grad_u, &mut defect);
-                let lap2 = corrected(&lap_u, &defect);
+                let mut lap2 = corrected(&lap_u, &defect);
+                // Under Crank–Nicolson, −γh² M² (M the symmetric matrix) joins −M in the
+                // solve: no step limit, and the term centred in time. Explicit, it would need
+                // Δt νγh²λ_max² ≤ 1 (2.5× the steps of the bundled sweep at ω = 1) and, taken
+                // at t^n, shift G′ (+0.024 → +0.036% of |G*| on a 32² sweep at ω = 20), for
+                // 7% less time a step (ω = 30, 48², minima of three). Only the arrangement's
+                // part, L² − M² = −(Mδ + δM) + δ², which vanishes on a lattice, stays explicit.
+                if implicit {
+                    let m2 = matrix_times(&op, &matrix_times(&op, &self.vel));
+                    lap2.iter_mut().zip(&m2).for_each(|(l, m)| *l -= m);
+                    fourth = Some((gamma_h2, m2));
+                }
                 w.acc
                     .iter_mut()
                     .zip(&lap2)
@@ -158,12 +169,14 @@ impl<const D: usize> Simulation<D> {
                 // so their correction alternates.)
                 let theta = 0.5 * dt * nu;
                 let (vel, acc) = (&self.vel, &w.acc);
+                let fourth_lap =
+                    |i: usize, c: usize| fourth.as_ref().map_or(0.0, |(g, m2)| g * m2[i][c]);
                 w.x.par_chunks_mut(n)
                     .zip(w.rhs.par_chunks_mut(n))
                     .enumerate()
                     .for_each(|(c, (x, rhs))| {
                         for i in 0..n {
-                            let lap = -rhs[i];
+                            let lap = -rhs[i] - fourth_lap(i, c);
                             let (a, u) = (acc[i][c], vel[i][c]);
                             x[i] = u + dt * (nu * lap + a);
                             rhs[i] = u + theta * lap + dt * a;
@@ -186,15 +199,20 @@ impl<const D: usize> Simulation<D> {
                     relative: self.settings.viscous_tolerance,
                     max_iterations: self.settings.ppe_max_iterations,
                 };
-                let SolveStats { iterations, .. } = linear_solve::solve(
-                    sys,
-                    super::linear_solve::Preconditioner::Jacobi,
-                    &w.rhs,
-                    &mut w.x,
-                    D,
-                    tol,
-                )
-                .map_err(|e| Breakdown::SolveFailed {
+                let solved = match &fourth {
+                    None => linear_solve::solve(
+                        sys,
+                        super::linear_solve::Preconditioner::Jacobi,
+                        &w.rhs,
+                        &mut w.x,
+                        D,
+                        tol,
+                    ),
+                    Some((gamma_h2, _)) => {
+                        fourth_order_solve(op, theta, *gamma_h2, &w.rhs, &mut w.x, D, tol)
+                    }
+                };
+                let SolveStats { iterations, .. } = solved.map_err(|e| Breakdown::SolveFailed {
                     which: "viscous",
                     step: self.steps,
                     t: self.t,
@@ -206,4 +224,67 @@ impl<const D: usize> Simulation<D> {
             }
         }
     }
+}
+
+/// M f for the symmetric matrix `op` on each component of `f`.
+fn matrix_times<const D: usize>(op: &SymOp<'_>, f: &[Vect<D>]) -> Vec<Vect<D>> {
+    let n = f.len();
+    let mut out = vec![Vect::<D>::zeros(); n];
+    let (mut col, mut m) = (vec![0.0; n], vec![0.0; n]);
+    for c in 0..D {
+        col.iter_mut().zip(f).for_each(|(x, u)| *x = u[c]);
+        op.mul(&col, &mut m);
+        out.iter_mut().zip(&m).for_each(|(o, v)| o[c] = *v);
+    }
+    out
+}
+
+/// Solve (I + θM + θγh² M²) X = B for the `k` columns of `b` (M = −∇² the symmetric matrix
+/// `m`, θ = νΔt/2): the Crank–Nicolson step of the fourth-order viscous Laplacian, matrix-free
+/// (M² has the neighbours' neighbours), Jacobi-preconditioned by its exact diagonal
+/// 1 + θM_ii + θγh² Σ_j M_ij².
+fn fourth_order_solve(
+    m: SymOp<'_>,
+    theta: f64,
+    gamma_h2: f64,
+    b: &[f64],
+    x: &mut [f64],
+    k: usize,
+    tol: Tolerance,
+) -> Result<SolveStats, super::linear_solve::SolveFailure> {
+    let n = m.pattern.n();
+    let inv: Vec<f64> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let row = &m.val[m.pattern.col_ptr[i]..m.pattern.col_ptr[i + 1]];
+            let squares: f64 = row.iter().map(|v| v * v).sum();
+            1.0 / (1.0 + theta * m.val[m.pattern.diag[i]] + theta * gamma_h2 * squares)
+        })
+        .collect();
+    let mut t = vec![0.0; n];
+    let mut s = vec![0.0; n];
+    super::cg::pcg(
+        |p, q| {
+            for (pc, qc) in p.chunks(n).zip(q.chunks_mut(n)) {
+                m.mul(pc, &mut t);
+                m.mul(&t, &mut s);
+                qc.par_iter_mut()
+                    .zip(pc.par_iter().zip(t.par_iter().zip(&s)))
+                    .with_min_len(4096)
+                    .for_each(|(q, (p, (t, s)))| *q = p + theta * (t + gamma_h2 * s));
+            }
+        },
+        |r, z| {
+            for (rc, zc) in r.chunks(n).zip(z.chunks_mut(n)) {
+                zc.par_iter_mut()
+                    .zip(rc.par_iter().zip(&inv))
+                    .with_min_len(4096)
+                    .for_each(|(z, (r, d))| *z = r * d);
+            }
+        },
+        b,
+        x,
+        k,
+        tol,
+    )
 }

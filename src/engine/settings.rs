@@ -209,8 +209,9 @@ pub struct SolverSettings {
     /// Make the moment-corrected viscous Laplacian fourth order on smooth fields: −γh² L(L u^n)
     /// joins the deferred correction, which removes the O((kh)²) viscosity deficit a smooth
     /// mode sees (0.21% for the SAOS wave at 48², h 1.5 L0; `consistent_laplacian.rs`). Needs
-    /// the moment correction (periodic boxes); adds an explicit limit Δt ≤ 1/(ν γh² λ_max²).
-    /// Left out of a written config when off.
+    /// the moment correction (periodic boxes); Crank–Nicolson takes the matrix's part −γh² M²
+    /// implicitly (`predictor.rs`), Heun adds the limit Δt ≤ 1/(ν γh² λ_max²). Left out of a
+    /// written config when off.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub fourth_order_viscous: bool,
     /// η² / h² in the Laplacian denominators.

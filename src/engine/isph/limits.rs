@@ -2,6 +2,7 @@
 //! limits of `timestep.rs`, the force models' own, and the fourth-order viscous term's.
 
 use super::super::consistent_laplacian;
+use super::super::settings::ViscousIntegration;
 use super::super::timestep::TimestepLimits;
 use super::Simulation;
 
@@ -26,10 +27,12 @@ impl<const D: usize> Simulation<D> {
             .iter()
             .map(|f| f.timestep_limit(self.fluid.density, self.kernel.h))
             .fold(f64::INFINITY, f64::min);
-        if self.settings.fourth_order_viscous && self.moment_corrected() {
-            // With Crank–Nicolson on L, a mode of eigenvalue λ is stable while the explicit
-            // −νγh² L(L u^n) takes Δt νγh²λ² ≤ 2; half of that at the checkerboard's λ_max
-            // leaves room for a disordered set's larger one.
+        let explicit = self.settings.viscous_integration == ViscousIntegration::Explicit;
+        if self.settings.fourth_order_viscous && self.moment_corrected() && explicit {
+            // Past this step Crank–Nicolson takes the matrix's −γh² M² implicitly
+            // (`predictor.rs`); under Heun, a mode of eigenvalue λ is stable while
+            // −νγh² L(L u^n) takes Δt νγh²λ² ≤ 2, and half of that at the checkerboard's
+            // λ_max leaves room for a disordered set's larger one.
             let (gamma_h2, lambda) =
                 consistent_laplacian::fourth_order_coefficient(&self.kernel, self.l0);
             let nu = self.fluid.viscosity / self.fluid.density;
