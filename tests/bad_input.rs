@@ -257,6 +257,10 @@ fn bench_refuses_bad_and_conflicting_flags() {
             vec!["--droplet-boxes", "--preconditioner", "ic0"],
             "cannot be used with",
         ),
+        (
+            vec!["--droplet-boxes", "--fourth-order-viscous"],
+            "cannot be used with",
+        ),
     ] {
         let (code, err, dir) = bench(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
@@ -277,6 +281,26 @@ fn bench_refuses_bad_and_conflicting_flags() {
     let csv = std::fs::read_to_string(dir.path().join("bench/bench.csv")).unwrap();
     // The Newtonian box and the same box with the Oldroyd-B polymer.
     assert_eq!(csv.lines().count(), 3, "{csv}");
+    // With the fourth-order option: the Newtonian box without and with it.
+    let (code, err, dir) = bench(&[
+        "--particles",
+        "400",
+        "--threads",
+        "1",
+        "--steps",
+        "2",
+        "--fourth-order-viscous",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(dir.path().join("bench/bench.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert!(rows[0].starts_with("saos,"), "{csv}");
+    assert!(
+        rows[1].starts_with("\"saos, fourth-order viscous\","),
+        "{csv}"
+    );
 }
 
 /// Exit code 2 is a refused input and nothing else: a run that cannot write its results

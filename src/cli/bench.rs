@@ -29,6 +29,10 @@ pub struct BenchArgs {
     /// Spatial dimension of the SAOS box: 2 or 3 (a cube of about this many particles).
     #[arg(long, default_value_t = 2, conflicts_with = "droplet_boxes")]
     dimension: usize,
+    /// The Newtonian SAOS box without and with `solver.fourth_order_viscous`, instead of
+    /// the Newtonian and Oldroyd-B boxes (the option is refused with a polymer).
+    #[arg(long, conflicts_with = "droplet_boxes")]
+    fourth_order_viscous: bool,
     /// Instead: one CSF drop in boxes 2× and 8× its diameter (cost must not follow the box).
     #[arg(long)]
     droplet_boxes: bool,
@@ -98,7 +102,13 @@ pub fn run(a: &BenchArgs) -> Outcome {
         for &p in &a.particles {
             let n = (p as f64).powf(1.0 / a.dimension as f64).round() as usize;
             // The Newtonian box, and the same box with the Oldroyd-B polymer beside it.
-            for polymer in [false, true] {
+            // (polymer, fourth-order viscous) of each box.
+            let boxes: &[(bool, bool)] = if a.fourth_order_viscous {
+                &[(false, false), (false, true)]
+            } else {
+                &[(false, false), (true, false)]
+            };
+            for &(polymer, fourth) in boxes {
                 let shape = vec![n.to_string(); a.dimension].join("×");
                 let source = format!("--particles {p} (a {shape} box)");
                 let e = bench::saos_experiment(
@@ -106,6 +116,7 @@ pub fn run(a: &BenchArgs) -> Outcome {
                     a.dimension,
                     (precond, a.preconditioner_refresh),
                     polymer,
+                    fourth,
                     &source,
                 )
                 .map_err(|e| refuse("--particles", e))?;
@@ -173,7 +184,8 @@ pub fn run(a: &BenchArgs) -> Outcome {
     let config = serde_json::json!({
         "particles": a.particles, "threads": a.threads, "steps": a.steps,
         "preconditioner": a.preconditioner, "preconditioner_refresh": a.preconditioner_refresh,
-        "droplet_boxes": a.droplet_boxes, "warm_up_steps_at_least": bench::WARM_UP
+        "droplet_boxes": a.droplet_boxes, "fourth_order_viscous": a.fourth_order_viscous,
+        "warm_up_steps_at_least": bench::WARM_UP
     });
     crate::output::bench::write(&dir, config, &cases)?;
     say!("results in {}", dir.display());

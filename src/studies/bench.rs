@@ -58,6 +58,7 @@ pub fn saos_experiment(
     dimension: usize,
     (preconditioner, refresh): (Preconditioner, usize),
     polymer: bool,
+    fourth_order_viscous: bool,
     source: &str,
 ) -> Result<SaosExperiment, ConfigError> {
     let mut fluid = json!({"density": 1.0, "viscosity": 0.1});
@@ -68,7 +69,8 @@ pub fn saos_experiment(
         "name": "bench", "dimension": dimension, "fluid": fluid,
         "box": {"length": vec![1.0; dimension], "particles": vec![n; dimension]},
         "saos": {"amplitude": 0.5, "omega": [10.0], "periods": 1, "transient_periods": 1},
-        "solver": {"preconditioner": preconditioner, "preconditioner_refresh": refresh},
+        "solver": {"preconditioner": preconditioner, "preconditioner_refresh": refresh,
+                   "fourth_order_viscous": fourth_order_viscous},
         "threads": 1
     });
     match Protocol::Saos.parse(&value, source, Path::new("."))? {
@@ -143,21 +145,20 @@ pub fn measure_saos(
         (true, _) => "saos, Oldroyd-B",
         (false, _) => "saos",
     };
+    let scene = if exp.solver.fourth_order_viscous {
+        format!("{scene}, fourth-order viscous")
+    } else {
+        scene.to_string()
+    };
     pool(Some(threads))?.install(|| match exp.dimension {
         3 => time(
             saos::build::<3>(exp, omega),
             dt,
             steps,
-            scene.into(),
+            scene.clone(),
             threads,
         ),
-        _ => time(
-            saos::build::<2>(exp, omega),
-            dt,
-            steps,
-            scene.into(),
-            threads,
-        ),
+        _ => time(saos::build::<2>(exp, omega), dt, steps, scene, threads),
     })
 }
 
