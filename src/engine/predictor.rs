@@ -110,9 +110,9 @@ impl<const D: usize> Simulation<D> {
                 // Under Crank–Nicolson, −γh² M² (M the symmetric matrix) joins −M in the
                 // solve: no step limit, and the term centred in time. Explicit, it would need
                 // Δt νγh²λ_max² ≤ 1 (2.5× the steps of the bundled sweep at ω = 1) and, taken
-                // at t^n, shift G′ (+0.024 → +0.036% of |G*| on a 32² sweep at ω = 20), for
-                // 7% less time a step (ω = 30, 48², minima of three). Only the arrangement's
-                // part, L² − M² = −(Mδ + δM) + δ², which vanishes on a lattice, stays explicit.
+                // at t^n, shift G′ (+0.024 → +0.036% of μω on a 32² sweep at ω = 20; README,
+                // "Fourth-order viscous Laplacian"). Only the arrangement's part,
+                // L² − M² = −(Mδ + δM) + δ², which vanishes on a lattice, stays explicit.
                 if implicit {
                     let m2 = matrix_times(&op, &matrix_times(&op, &self.vel));
                     lap2.iter_mut().zip(&m2).for_each(|(l, m)| *l -= m);
@@ -182,32 +182,34 @@ impl<const D: usize> Simulation<D> {
                             rhs[i] = u + theta * lap + dt * a;
                         }
                     });
-                w.sys.resize(w.neg_lap.len(), 0.0);
-                w.sys
-                    .par_iter_mut()
-                    .zip(&w.neg_lap)
-                    .with_min_len(4096)
-                    .for_each(|(s, v)| *s = theta * v);
-                for &d in &w.pattern.diag {
-                    w.sys[d] += 1.0;
-                }
-                let sys = SymOp {
-                    pattern: &w.pattern,
-                    val: &w.sys,
-                };
                 let tol = Tolerance {
                     relative: self.settings.viscous_tolerance,
                     max_iterations: self.settings.ppe_max_iterations,
                 };
                 let solved = match &fourth {
-                    None => linear_solve::solve(
-                        sys,
-                        super::linear_solve::Preconditioner::Jacobi,
-                        &w.rhs,
-                        &mut w.x,
-                        D,
-                        tol,
-                    ),
+                    None => {
+                        w.sys.resize(w.neg_lap.len(), 0.0);
+                        w.sys
+                            .par_iter_mut()
+                            .zip(&w.neg_lap)
+                            .with_min_len(4096)
+                            .for_each(|(s, v)| *s = theta * v);
+                        for &d in &w.pattern.diag {
+                            w.sys[d] += 1.0;
+                        }
+                        let sys = SymOp {
+                            pattern: &w.pattern,
+                            val: &w.sys,
+                        };
+                        linear_solve::solve(
+                            sys,
+                            super::linear_solve::Preconditioner::Jacobi,
+                            &w.rhs,
+                            &mut w.x,
+                            D,
+                            tol,
+                        )
+                    }
                     Some((gamma_h2, _)) => {
                         fourth_order_solve(op, theta, *gamma_h2, &w.rhs, &mut w.x, D, tol)
                     }
