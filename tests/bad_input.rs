@@ -267,39 +267,33 @@ fn bench_refuses_bad_and_conflicting_flags() {
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!dir.path().join("bench").exists(), "{args:?} wrote output");
     }
-    // A small valid bench runs and writes its table.
-    let (code, err, dir) = bench(&[
-        "--particles",
-        "400",
-        "--threads",
-        "1",
-        "--steps",
-        "2",
-        "--quiet",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let csv = std::fs::read_to_string(dir.path().join("bench/bench.csv")).unwrap();
+    // A small valid bench runs and writes its table: its rows after the header.
+    let small = |extra: &[&str]| -> Vec<String> {
+        let mut args = vec![
+            "--particles",
+            "400",
+            "--threads",
+            "1",
+            "--steps",
+            "2",
+            "--quiet",
+        ];
+        args.extend(extra);
+        let (code, err, dir) = bench(&args);
+        assert_eq!(code, 0, "{err}");
+        let csv = std::fs::read_to_string(dir.path().join("bench/bench.csv")).unwrap();
+        csv.lines().skip(1).map(String::from).collect()
+    };
     // The Newtonian box and the same box with the Oldroyd-B polymer.
-    assert_eq!(csv.lines().count(), 3, "{csv}");
+    let rows = small(&[]);
+    assert_eq!(rows.len(), 2, "{rows:?}");
     // With the fourth-order option: the Newtonian box without and with it.
-    let (code, err, dir) = bench(&[
-        "--particles",
-        "400",
-        "--threads",
-        "1",
-        "--steps",
-        "2",
-        "--fourth-order-viscous",
-        "--quiet",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let csv = std::fs::read_to_string(dir.path().join("bench/bench.csv")).unwrap();
-    let rows: Vec<&str> = csv.lines().skip(1).collect();
-    assert_eq!(rows.len(), 2, "{csv}");
-    assert!(rows[0].starts_with("saos,"), "{csv}");
+    let rows = small(&["--fourth-order-viscous"]);
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    assert!(rows[0].starts_with("saos,"), "{rows:?}");
     assert!(
         rows[1].starts_with("\"saos, fourth-order viscous\","),
-        "{csv}"
+        "{rows:?}"
     );
 }
 
